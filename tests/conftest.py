@@ -1,0 +1,15 @@
+"""Test-wide settings: DDS stays on this machine, on a domain id of this run's own."""
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import settings
+
+# Two test runs on one machine must not hear each other (and must not hear a user's stack).
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
+
+settings.register_profile("ci", max_examples=200, deadline=None)
+settings.register_profile("dev", max_examples=50, deadline=None)
+settings.load_profile("ci" if os.environ.get("CI") else "dev")
