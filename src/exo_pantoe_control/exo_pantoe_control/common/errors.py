@@ -1,0 +1,7 @@
+"""Errors of the common node layer."""
+
+from __future__ import annotations
+
+
+class ParameterError(ValueError):
+    """A parameter value is outside its allowed range; the message names the field and range."""
