@@ -1,0 +1,131 @@
+"""Executables sit where `ros2 run` looks, use the venv's python, start, and stop cleanly."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+INSTALL = ROOT / "install"
+
+NODES = {
+    "exo_pantoe_control": [
+        "hardware_node",
+        "gait_phase_detector",
+        "ankle_controller",
+        "toe_controller",
+        "recorder",
+    ],
+}
+COMMANDS = {
+    "exo_pantoe_control": [
+        "exo-pantoe-run",
+        "exo-pantoe-ctl",
+        "exo-pantoe-detect",
+        "exo-pantoe-energy",
+        "exo-pantoe-bag",
+    ],
+    "exo_pantoe_sim": ["exo-pantoe-walker"],
+}
+ALL = [(pkg, exe) for group in (NODES, COMMANDS) for pkg, exes in group.items() for exe in exes]
+
+
+def _lib(pkg: str, exe: str) -> Path:
+    return INSTALL / pkg / "lib" / pkg / exe
+
+
+@pytest.mark.parametrize(("pkg", "exe"), ALL)
+def test_executable_where_ros2_run_looks(pkg: str, exe: str) -> None:
+    path = _lib(pkg, exe)
+    assert path.is_file(), f"{path} missing: run `make build`"
+    assert os.access(path, os.X_OK)
+    shebang = path.read_text().splitlines()[0]
+    assert shebang == f"#!{ROOT / '.venv' / 'bin' / 'python'}", shebang
+
+
+@pytest.mark.parametrize(("pkg", "exe"), [(p, e) for p, es in COMMANDS.items() for e in es])
+def test_user_command_on_path_and_helps(pkg: str, exe: str) -> None:
+    wrapper = INSTALL / pkg / "bin" / exe
+    assert wrapper.is_file(), f"{wrapper} missing"
+    paths = os.environ.get("PATH", "").split(os.pathsep)
+    assert str(INSTALL / pkg / "bin") in paths, "source tools/env.sh (install/setup.sh) first"
+    out = subprocess.run([exe, "--help"], capture_output=True, text=True, timeout=60, check=False)
+    assert out.returncode == 0, out.stderr
+    assert "usage" in out.stdout.lower()
+
+
+def _start_node(exe: str) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [str(_lib("exo_pantoe_control", exe)), "--ros-args", "--log-level", "warn"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def _wait_up(proc: subprocess.Popen[str], node: str, timeout: float = 20.0) -> None:
+    """Wait until the node's lifecycle get_state service answers (it is spinning)."""
+    import rclpy
+    from lifecycle_msgs.srv import GetState
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        probe = rclpy.create_node(f"probe_{node}_{os.getpid()}", context=ctx)
+        client = probe.create_client(GetState, f"/{node}/get_state")
+        deadline = time.monotonic() + timeout
+        while not client.wait_for_service(timeout_sec=0.2):
+            assert proc.poll() is None, f"{node} exited early: {proc.communicate()[1]}"
+            assert time.monotonic() < deadline, f"{node} did not come up in {timeout} s"
+        probe.destroy_node()
+    finally:
+        rclpy.shutdown(context=ctx)
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("exe", NODES["exo_pantoe_control"])
+def test_node_stops_on_signal_with_status_0(exe: str, sig: signal.Signals) -> None:
+    proc = _start_node(exe)
+    try:
+        _wait_up(proc, exe)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=2.0)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 0, f"{exe} exited {proc.returncode} on {sig.name}: {err}"
+    assert "Traceback" not in err, err
+
+
+def test_sim_depends_on_control_never_the_reverse() -> None:
+    control = ROOT / "src" / "exo_pantoe_control"
+    offenders = [
+        str(p.relative_to(ROOT))
+        for p in control.rglob("*.py")
+        if "exo_pantoe_sim" in p.read_text() and "entry" not in p.name
+    ]
+    # Mentions in docstrings/strings that load by entry-point name are fine; imports are not.
+    imports = [
+        o
+        for o in offenders
+        if any(
+            ln.strip().startswith(("import exo_pantoe_sim", "from exo_pantoe_sim"))
+            for ln in (ROOT / o).read_text().splitlines()
+        )
+    ]
+    assert imports == [], f"exo_pantoe_control imports the simulator: {imports}"
+    xml = (control / "package.xml").read_text()
+    assert "exo_pantoe_sim" not in xml
+
+
+def test_python_is_311() -> None:
+    assert sys.version_info[:2] == (3, 11)

@@ -1,0 +1,135 @@
+"""Every project message round-trips through a real rclpy publisher/subscriber, typed and raw."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+
+from exo_pantoe_control.common.qos import STATE_QOS  # noqa: E402
+from exo_pantoe_control.gait_phase.events import Event, Phase  # noqa: E402
+from exo_pantoe_msgs import msg as m  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+MESSAGE_TYPES = [
+    m.SeaState,
+    m.FootSensors,
+    m.MotorCommand,
+    m.GaitPhase,
+    m.ControllerState,
+    m.SimGroundTruth,
+]
+
+
+def _filled(msg_type: Any) -> Any:
+    """An instance with a distinct, non-default value in every field."""
+    msg = msg_type()
+    msg.header.stamp.sec = 12
+    msg.header.stamp.nanosec = 345_000_000
+    msg.header.frame_id = "ankle"
+    for i, (name, kind) in enumerate(msg_type.get_fields_and_field_types().items()):
+        if name == "header":
+            continue
+        if kind == "double":
+            setattr(msg, name, 0.25 + i)
+        elif kind == "boolean":
+            setattr(msg, name, True)
+        elif kind == "string":
+            setattr(msg, name, f"reason-{i}")
+        elif kind in ("uint8", "uint32", "uint64", "int64"):
+            setattr(msg, name, i + 1)
+        else:
+            raise AssertionError(f"{msg_type.__name__}.{name}: unhandled type {kind}")
+    return msg
+
+
+@pytest.fixture(scope="module")
+def ros_node() -> Any:
+    rclpy.init()
+    node = rclpy.create_node("msg_roundtrip_test")
+    yield node
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def _spin_until(node: Any, done: Any, timeout: float = 5.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not done() and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+
+
+@pytest.mark.parametrize("msg_type", MESSAGE_TYPES, ids=lambda t: t.__name__)
+def test_roundtrip_typed_and_raw(ros_node: Any, msg_type: Any) -> None:
+    topic = f"/test/roundtrip/{msg_type.__name__.lower()}"
+    typed: list[Any] = []
+    raw: list[bytes] = []
+    ros_node.create_subscription(msg_type, topic, typed.append, STATE_QOS)
+    ros_node.create_subscription(msg_type, topic, raw.append, STATE_QOS, raw=True)
+    pub = ros_node.create_publisher(msg_type, topic, STATE_QOS)
+    _spin_until(ros_node, lambda: pub.get_subscription_count() >= 2)
+    sent = _filled(msg_type)
+    pub.publish(sent)
+    _spin_until(ros_node, lambda: typed and raw)
+    assert typed, "typed subscriber received nothing"
+    assert raw, "raw subscriber received nothing"
+    assert typed[0] == sent
+    assert raw[0] == serialize_message(sent)
+    assert deserialize_message(raw[0], msg_type) == sent
+
+
+def test_every_field_has_a_unit_comment() -> None:
+    """DESIGN: every field has its unit in a comment ([-] for counters)."""
+    from ament_index_python.packages import get_package_share_directory
+
+    share = get_package_share_directory("exo_pantoe_msgs")
+    for msg_type in MESSAGE_TYPES:
+        path = f"{share}/msg/{msg_type.__name__}.msg"
+        with open(path) as f:
+            lines = [ln for ln in f.read().splitlines() if ln and not ln.startswith("#")]
+        for line in lines:
+            if "=" in line.split("#")[0]:
+                continue  # constants
+            assert "#" in line, f"{path}: field without a comment: {line!r}"
+            comment = line.split("#", 1)[1]
+            if line.split()[0] in ("float64",):
+                assert "[" in comment, f"{path}: float field without a unit: {line!r}"
+
+
+def test_gait_constants_match_design() -> None:
+    g = m.GaitPhase
+    assert [g.PHASE_UNKNOWN, g.PHASE_LOADING, g.PHASE_MID_STANCE] == [0, 1, 2]
+    assert [g.PHASE_TERMINAL_STANCE, g.PHASE_PUSH_OFF, g.PHASE_SWING] == [3, 4, 5]
+    assert [g.EVENT_NONE, g.EVENT_HS, g.EVENT_FF, g.EVENT_MS, g.EVENT_HO, g.EVENT_TO] == list(
+        range(6)
+    )
+    for phase in Phase:
+        assert getattr(g, f"PHASE_{phase.name}") == phase.value
+    for event in Event:
+        assert getattr(g, f"EVENT_{event.name}") == event.value
+
+
+def test_motor_command_modes() -> None:
+    assert m.MotorCommand.MODE_DISABLED == 0
+    assert m.MotorCommand.MODE_CURRENT == 1
+    assert m.MotorCommand().mode == m.MotorCommand.MODE_DISABLED  # default is the safe answer
+
+
+def test_status_bits_are_distinct_powers_of_two() -> None:
+    bits = [v for k, v in vars(m.SeaState).items() if k.startswith("STATUS_")]
+    assert len(bits) >= 10
+    assert len(set(bits)) == len(bits)
+    assert all(b > 0 and (b & (b - 1)) == 0 for b in bits)
+
+
+def test_nan_survives_serialisation() -> None:
+    """NaN marks an absent foot sensor; it must cross the wire as NaN."""
+    msg = m.FootSensors(heel_force=float("nan"), vertical_load=700.0)
+    back = deserialize_message(serialize_message(msg), m.FootSensors)
+    assert math.isnan(back.heel_force)
+    assert back.vertical_load == 700.0
