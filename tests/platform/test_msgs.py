@@ -105,9 +105,14 @@ def test_gait_constants_match_design() -> None:
     g = m.GaitPhase
     assert [g.PHASE_UNKNOWN, g.PHASE_LOADING, g.PHASE_MID_STANCE] == [0, 1, 2]
     assert [g.PHASE_TERMINAL_STANCE, g.PHASE_PUSH_OFF, g.PHASE_SWING] == [3, 4, 5]
-    assert [g.EVENT_NONE, g.EVENT_HS, g.EVENT_FF, g.EVENT_MS, g.EVENT_HO, g.EVENT_TO] == list(
-        range(6)
-    )
+    assert list(range(6)) == [
+        g.EVENT_NONE,
+        g.EVENT_HS,
+        g.EVENT_FF,
+        g.EVENT_MS,
+        g.EVENT_HO,
+        g.EVENT_TO,
+    ]
     for phase in Phase:
         assert getattr(g, f"PHASE_{phase.name}") == phase.value
     for event in Event:
