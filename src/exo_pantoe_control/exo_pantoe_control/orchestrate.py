@@ -1,0 +1,145 @@
+"""`exo-pantoe-run`: walk the simulated exoskeleton, record it, report energy per stride.
+
+A plain Python script (no ros2 launch): starts the five nodes as separate processes from their
+installed executables, brings them up in DESIGN.md's order through their lifecycle services,
+runs the scenario for N strides, stops them with SIGINT in order, and runs the energy analysis
+on the bag. `--fast` composes the same objects in one loop with no DDS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from .common import topics
+from .orchestration import scenario as scen
+from .orchestration.errors import OrchestrationError, ScenarioError
+from .orchestration.progress import ProgressBar
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_USAGE = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="exo-pantoe-run",
+        description=(
+            "Walk the simulated EXO-PANTOE 1 for N strides (HAL + detector + controllers + "
+            "recorder as separate processes, lockstep by default), record an MCAP bag under "
+            "--out, and print the energy per stride and joint."
+        ),
+    )
+    p.add_argument(
+        "--scenario",
+        default="active_toe",
+        help="shipped scenario name (rigid_plate, passive_toe, active_toe) or a YAML file",
+    )
+    p.add_argument("--strides", type=int, help="strides to walk (default: the scenario's, 20)")
+    p.add_argument("--seed", type=int, help="random seed (default: the scenario's)")
+    p.add_argument("--clock", choices=scen.CLOCKS, help="lockstep (default) or realtime")
+    p.add_argument("--fast", action="store_true", help="one Python loop, no DDS, same bag")
+    p.add_argument("--out", default="bags", help="directory for the new bag (default: bags/)")
+    p.add_argument("--compare", action="store_true", help="run the three foot cases, compare")
+    p.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: one of this run's own)")
+    p.add_argument("--no-analysis", action="store_true", help="skip the energy report")
+    p.add_argument(
+        "--startup-timeout", type=float, default=30.0, help="seconds a node may take to come up"
+    )
+    return p
+
+
+def default_domain_id() -> int:
+    # 1..100, from the pid: two runs on one machine (with LOCALHOST discovery) stay apart.
+    return 1 + os.getpid() % 100
+
+
+def bag_path(out: Path, scenario: scen.Scenario) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    base = out / f"{scenario.name}_{stamp}_seed{scenario.seed}"
+    path, i = base, 1
+    while path.exists():
+        path = Path(f"{base}_{i}")
+        i += 1
+    return path
+
+
+def run_one(args: argparse.Namespace, name: str) -> tuple[int, Path | None]:
+    scenario = scen.load(name).with_overrides(
+        strides=args.strides, seed=args.seed, clock=args.clock
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    bag = bag_path(out, scenario)
+    if args.fast:
+        from .orchestration.fast import run_fast
+
+        result = run_fast(scenario, bag)
+    else:
+        from .orchestration.run import run_stack
+
+        result = run_stack(
+            scenario,
+            bag,
+            domain_id=args.domain_id or default_domain_id(),
+            startup_timeout=args.startup_timeout,
+        )
+    print(f"bag: {bag}")
+    if result.failure:
+        print(f"exo-pantoe-run: FAILED: {result.failure}", file=sys.stderr)
+        return EXIT_FAILED, bag
+    rtf = result.sim_time / result.wall_time if result.wall_time > 0 else float("nan")
+    print(
+        f"walked {result.strides} strides, {result.sim_time:.2f} s simulated in "
+        f"{result.wall_time:.2f} s wall (real-time factor {rtf:.2f}x, {scenario.clock}"
+        f"{', fast' if args.fast else ''})"
+    )
+    return EXIT_OK, bag
+
+
+def analyse(bags: Sequence[Path], plot: Path | None) -> int:
+    from .analysis.cli import main as energy_main
+
+    argv = [str(b) for b in bags]
+    if plot is not None:
+        argv += ["--plot", str(plot), "--csv", str(plot.with_suffix(".csv"))]
+    return int(energy_main(argv))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    names = list(scen.SHIPPED) if args.compare else [args.scenario]
+    bags: list[Path] = []
+    try:
+        for name in names:
+            code, bag = run_one(args, name)
+            if code != EXIT_OK:
+                return code
+            assert bag is not None
+            bags.append(bag)
+    except (ScenarioError, OrchestrationError) as exc:
+        print(f"exo-pantoe-run: {exc}", file=sys.stderr)
+        return EXIT_USAGE if isinstance(exc, ScenarioError) else EXIT_FAILED
+    except KeyboardInterrupt:
+        print("exo-pantoe-run: interrupted; nodes stopped", file=sys.stderr)
+        return 130
+    if args.no_analysis:
+        return EXIT_OK
+    plot = bags[-1].parent / (
+        "compare_" + bags[-1].name + ".png" if args.compare else bags[-1].name + "_energy.png"
+    )
+    if not args.compare:
+        plot = bags[-1] / "energy.png"
+    code = analyse(bags, plot)
+    print(f"plot: {plot}")
+    return EXIT_OK if code == 0 else EXIT_FAILED
+
+
+__all__ = ["ProgressBar", "main", "topics"]
+
+if __name__ == "__main__":
+    sys.exit(main())

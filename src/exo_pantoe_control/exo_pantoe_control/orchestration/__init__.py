@@ -1,0 +1,1 @@
+"""Launch-free orchestration: scenarios, node processes, lifecycle bring-up, fast mode."""

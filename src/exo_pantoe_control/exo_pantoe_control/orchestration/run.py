@@ -1,0 +1,77 @@
+"""One DDS run of a scenario: processes up, N strides, processes down, the bag kept."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from ..common import topics
+from .errors import OrchestrationError
+from .progress import ProgressBar
+from .scenario import Scenario, node_parameters
+from .stack import Stack, StackResult, git_commit, provenance
+
+
+def fixed_parameters(scenario: Scenario, bag: Path) -> dict[str, dict[str, Any]]:
+    """What the run itself sets on each node, over the shipped and scenario parameters."""
+    fixed: dict[str, dict[str, Any]] = {n: {"clock": scenario.clock} for n in scenario.nodes}
+    hal = fixed[topics.HARDWARE_NODE]
+    hal["backend"] = "sim"
+    hal["expected_commands"] = list(scenario.expected_commands)
+    hal["sim.seed"] = scenario.seed
+    hal["sim.speed"] = scenario.speed
+    if scenario.speed_schedule:
+        # Flattened [t0, v0, t1, v1, ...]: ROS parameters have no nested lists (and a params
+        # file cannot carry an empty one, so a constant speed leaves it out).
+        hal["sim.speed_schedule"] = [float(v) for point in scenario.speed_schedule for v in point]
+    rec = fixed[topics.RECORDER]
+    rec["output_dir"] = str(bag.parent)
+    rec["bag_name"] = bag.name
+    return fixed
+
+
+def run_stack(
+    scenario: Scenario, bag: Path, domain_id: int, startup_timeout: float = 30.0
+) -> StackResult:
+    fixed = fixed_parameters(scenario, bag)
+    run_dir = bag.parent / f".{bag.name}.run"
+    all_params = {
+        n: node_parameters(scenario, n, fixed.get(n, {}))
+        for n in scenario.nodes
+        if n != topics.RECORDER
+    }
+    fixed[topics.RECORDER]["provenance"] = provenance(scenario, all_params, git_commit())
+    stack = Stack(scenario, bag, domain_id, fixed, startup_timeout=startup_timeout)
+    bar = ProgressBar(scenario.strides, scenario.name)
+    start = time.monotonic()
+    failure = ""
+    try:
+        stack.start_processes(run_dir)
+        stack.open()
+        stack.bring_up()
+        start = time.monotonic()
+        # Generous: even a slow machine walks faster than 0.05x real time in lockstep.
+        budget = 60.0 + 40.0 * scenario.strides * 1.2
+        failure = stack.run_strides(scenario.strides, bar.update, timeout=budget)
+    except OrchestrationError as exc:
+        failure = str(exc)
+    finally:
+        bar.close()
+        wall = time.monotonic() - start
+        stops = stack.stop_all()
+        stack.close()
+    result = StackResult(
+        bag=bag,
+        strides=min(stack.status.stride, scenario.strides),
+        sim_time=stack.status.sim_time,
+        wall_time=wall,
+        failure=failure,
+        stops=stops,
+    )
+    bad_exits = {n: s for n, s in stops.items() if not s.startswith("exit 0 ")}
+    if not failure and bad_exits:
+        result.failure = "unclean shutdown: " + ", ".join(f"{n} {s}" for n, s in bad_exits.items())
+    if not bag.exists() and not result.failure:
+        raise OrchestrationError(f"{topics.RECORDER}: no bag written at {bag}")
+    return result

@@ -1,0 +1,288 @@
+"""Run the five-node stack as separate processes over DDS (lockstep or realtime).
+
+Start-up order (DESIGN.md): configure every node; activate the recorder, the detector and the
+controllers; wait until each HAL topic has its subscribers; activate the HAL last (it publishes
+tick 0 on activation). Shutdown: SIGINT to the HAL first (no more ticks), then controllers and
+detector, the recorder last so that it finalises the bag with everything in it.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import rclpy
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from ..common import topics
+from .errors import OrchestrationError
+from .lifecycle_client import LifecycleClient
+from .processes import NodeProcess, executable
+from .scenario import Scenario, node_parameters, params_file_text
+
+PACKAGE = "exo_pantoe_control"
+# Activation order: everything that listens first, the HAL (the source of ticks) last.
+ACTIVATION_ORDER = (
+    topics.RECORDER,
+    topics.GAIT_PHASE_DETECTOR,
+    topics.ANKLE_CONTROLLER,
+    topics.TOE_CONTROLLER,
+    topics.HARDWARE_NODE,
+)
+STOP_ORDER = (
+    topics.HARDWARE_NODE,
+    topics.ANKLE_CONTROLLER,
+    topics.TOE_CONTROLLER,
+    topics.GAIT_PHASE_DETECTOR,
+    topics.RECORDER,
+)
+
+
+@dataclass
+class HalStatus:
+    """What the HAL's /diagnostics tells the orchestrator (key names: docs/hardware.md)."""
+
+    tick: int = 0
+    sim_time: float = 0.0
+    stride: int = 0
+    level: int = 0
+    fault: str = ""
+    seen: bool = False
+
+
+@dataclass
+class StackResult:
+    bag: Path
+    strides: int
+    sim_time: float
+    wall_time: float
+    failure: str = ""
+    stops: dict[str, str] = field(default_factory=dict)
+
+
+def parse_hal_diagnostics(msg: DiagnosticArray, status: HalStatus) -> None:
+    for st in msg.status:
+        if not st.name.startswith(topics.HARDWARE_NODE):
+            continue
+        values = {kv.key: kv.value for kv in st.values}
+        status.seen = True
+        status.level = (
+            int.from_bytes(st.level, "little") if isinstance(st.level, bytes) else int(st.level)
+        )
+        if "tick" in values:
+            status.tick = int(values["tick"])
+        if "sim_time" in values:
+            status.sim_time = float(values["sim_time"])
+        if "stride" in values:
+            status.stride = int(values["stride"])
+        fault = values.get("fault", "")
+        if fault and fault not in ("none", "0", ""):
+            status.fault = fault
+        elif status.level >= _level(DiagnosticStatus.ERROR):
+            status.fault = st.message or "HAL reported an error"
+
+
+def _level(level: bytes | int) -> int:
+    # diagnostic_msgs levels are `byte` fields: bytes in rclpy
+    return int.from_bytes(level, "little") if isinstance(level, bytes) else int(level)
+
+
+def run_environment(domain_id: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def expected_subscribers(scenario: Scenario) -> dict[str, int]:
+    """Subscribers each HAL topic must have before the HAL may publish tick 0."""
+    nodes = set(scenario.nodes)
+    counts: dict[str, int] = {}
+    rec = 1 if topics.RECORDER in nodes else 0
+    det = 1 if topics.GAIT_PHASE_DETECTOR in nodes else 0
+    for joint in topics.JOINTS:
+        ctrl = 1 if topics.CONTROLLER_OF_JOINT[joint] in nodes else 0
+        counts[topics.SEA_STATE[joint]] = rec + det + ctrl
+    counts[topics.FOOT_SENSORS] = rec + det
+    counts[topics.GROUND_TRUTH] = rec
+    if det:
+        ctrls = sum(1 for j in topics.JOINTS if topics.CONTROLLER_OF_JOINT[j] in nodes)
+        counts[topics.GAIT_PHASE] = rec + ctrls
+    return counts
+
+
+class Stack:
+    """The processes of one run and the helper node that drives them."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        bag: Path,
+        domain_id: int,
+        fixed: Mapping[str, Mapping[str, Any]],
+        startup_timeout: float = 30.0,
+    ) -> None:
+        self.scenario = scenario
+        self.bag = bag
+        self.env = run_environment(domain_id)
+        self.fixed = fixed
+        self.startup_timeout = startup_timeout
+        self.procs: dict[str, NodeProcess] = {}
+        self.status = HalStatus()
+        self._ctx: Any = None
+        self._node: Any = None
+        self._executor: Any = None
+
+    # --- processes -------------------------------------------------------------------------
+    def start_processes(self, run_dir: Path) -> None:
+        for name in ACTIVATION_ORDER:
+            if name not in self.scenario.nodes:
+                continue
+            params = node_parameters(self.scenario, name, self.fixed.get(name, {}))
+            pfile = run_dir / "params" / f"{name}.yaml"
+            pfile.parent.mkdir(parents=True, exist_ok=True)
+            pfile.write_text(params_file_text(name, params))
+            argv = [str(executable(PACKAGE, name)), "--ros-args", "--params-file", str(pfile)]
+            self.procs[name] = NodeProcess(name, argv, self.env, run_dir / "logs" / f"{name}.log")
+
+    def dead_node(self) -> tuple[str, str] | None:
+        for name, proc in self.procs.items():
+            if not proc.alive():
+                return name, f"exited with status {proc.returncode()}:\n{proc.tail()}"
+        return None
+
+    # --- the helper node -------------------------------------------------------------------
+    def open(self) -> None:
+        os.environ["ROS_DOMAIN_ID"] = self.env["ROS_DOMAIN_ID"]
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        self._ctx = rclpy.Context()
+        rclpy.init(context=self._ctx)
+        self._node = rclpy.create_node(f"exo_pantoe_run_{os.getpid()}", context=self._ctx)
+        self._executor = SingleThreadedExecutor(context=self._ctx)
+        self._executor.add_node(self._node)
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self._node.create_subscription(
+            DiagnosticArray,
+            topics.DIAGNOSTICS,
+            lambda m: parse_hal_diagnostics(m, self.status),
+            qos,
+        )
+
+    def spin_once(self, timeout: float) -> None:
+        self._executor.spin_once(timeout_sec=timeout)
+
+    def close(self) -> None:
+        if self._node is not None:
+            self._executor.shutdown(timeout_sec=1.0)
+            self._node.destroy_node()
+            self._node = None
+        if self._ctx is not None:
+            rclpy.shutdown(context=self._ctx)
+            self._ctx = None
+
+    # --- bring-up --------------------------------------------------------------------------
+    def bring_up(self) -> None:
+        client = LifecycleClient(self._node, self.spin_once)
+        for name, proc in self.procs.items():
+            client.wait_ready(name, self.startup_timeout, proc.alive)
+        for name in self.procs:
+            client.transition(name, "configure", timeout=self.startup_timeout)
+        for name in ACTIVATION_ORDER:
+            if name in self.procs and name != topics.HARDWARE_NODE:
+                client.transition(name, "activate")
+        self._wait_subscribers()
+        client.transition(topics.HARDWARE_NODE, "activate")
+
+    def _wait_subscribers(self) -> None:
+        want = expected_subscribers(self.scenario)
+        deadline = time.monotonic() + self.startup_timeout
+        while True:
+            short = {
+                t: (self._node.count_subscribers(t), n)
+                for t, n in want.items()
+                if self._node.count_subscribers(t) < n
+            }
+            if not short:
+                break
+            dead = self.dead_node()
+            if dead:
+                raise OrchestrationError(f"{dead[0]}: {dead[1]}")
+            if time.monotonic() > deadline:
+                detail = ", ".join(f"{t} has {have}/{n}" for t, (have, n) in short.items())
+                raise OrchestrationError(f"subscribers not matched in time: {detail}")
+            self.spin_once(0.05)
+        # Graph discovery runs slightly ahead of endpoint matching inside the HAL's participant.
+        end = time.monotonic() + 0.5
+        while time.monotonic() < end:
+            self.spin_once(0.05)
+
+    # --- run -------------------------------------------------------------------------------
+    def run_strides(
+        self, strides: int, on_progress: Callable[[int, float, float], None], timeout: float
+    ) -> str:
+        """Spin until `strides` complete; '' on success, else the reason it stopped."""
+        start = time.monotonic()
+        while True:
+            self.spin_once(0.1)
+            wall = time.monotonic() - start
+            on_progress(min(self.status.stride, strides), self.status.sim_time, wall)
+            if self.status.fault:
+                return f"{topics.HARDWARE_NODE}: latched fault: {self.status.fault}"
+            dead = self.dead_node()
+            if dead:
+                return f"{dead[0]}: {dead[1]}"
+            if self.status.stride >= strides:
+                return ""
+            if wall > timeout:
+                return (
+                    f"run timed out after {timeout:.0f} s at tick {self.status.tick} "
+                    f"({self.status.stride}/{strides} strides)"
+                )
+
+    def stop_all(self) -> dict[str, str]:
+        results: dict[str, str] = {}
+        for name in STOP_ORDER:
+            proc = self.procs.get(name)
+            if proc is None:
+                continue
+            res = proc.stop(timeout=10.0 if name == topics.RECORDER else 5.0)
+            results[name] = f"exit {res.returncode} after {res.signal_used}"
+        return results
+
+
+def provenance(scenario: Scenario, params: Mapping[str, Any], commit: str) -> str:
+    return yaml.safe_dump(
+        {
+            "scenario": scenario.to_dict(),
+            "seed": scenario.seed,
+            "clock": scenario.clock,
+            "git_commit": commit,
+            "parameters": dict(params),
+        },
+        sort_keys=True,
+    )
+
+
+def git_commit() -> str:
+    import subprocess
+
+    root = Path(__file__).resolve()
+    for parent in root.parents:
+        if (parent / ".git").exists():
+            out = subprocess.run(
+                ["git", "-C", str(parent), "describe", "--always", "--dirty", "--abbrev=40"],
+                capture_output=True,
+                text=True,
+                check=False,
+            )
+            return out.stdout.strip() or "unknown"
+    return "unknown"
