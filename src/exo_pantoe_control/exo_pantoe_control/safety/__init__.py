@@ -11,7 +11,7 @@ from .layer import (
     SafetyLayer,
     SafetyOutcome,
 )
-from .limits import JointSafetyLimits
+from .limits import JointSafetyLimits, from_device
 from .status import LATCHED_FAULTS, Status
 from .thermal import ThermalModel
 from .watchdog import Watchdog
@@ -33,4 +33,5 @@ __all__ = [
     "Status",
     "ThermalModel",
     "Watchdog",
+    "from_device",
 ]

@@ -35,6 +35,7 @@ class JointSafetyLimits:
     ambient_temperature: float  # [K]
     derate_temperature: float  # derating of the current limit starts here [K]
     max_winding_temperature: float  # the derated limit holds the winding at or below this [K]
+    rated_continuous_current: float = math.inf  # the motor's rating, if below the thermal one [A]
 
     def __post_init__(self) -> None:
         errors = validate(self)
@@ -45,7 +46,8 @@ class JointSafetyLimits:
     def continuous_current(self) -> float:
         """The current whose steady-state copper loss holds the winding at its maximum."""
         rise = self.max_winding_temperature - self.ambient_temperature
-        return math.sqrt(rise / (self.winding_resistance * self.thermal_resistance))
+        thermal = math.sqrt(rise / (self.winding_resistance * self.thermal_resistance))
+        return min(thermal, self.rated_continuous_current)
 
     def with_changes(self, **changes: Any) -> JointSafetyLimits:
         return replace(self, **changes)
@@ -68,7 +70,10 @@ def validate(limits: JointSafetyLimits) -> list[str]:
     errors: list[str] = []
     for f in fields(limits):
         value = getattr(limits, f.name)
-        if isinstance(value, float | int) and not math.isfinite(value):
+        if f.name == "rated_continuous_current":
+            if not value > 0:
+                errors.append(f"{f.name}: {value!r} is outside the allowed range (0, inf]")
+        elif isinstance(value, float | int) and not math.isfinite(value):
             errors.append(f"{f.name}: must be finite, got {value!r}")
     if errors:
         return errors
@@ -101,3 +106,37 @@ def validate(limits: JointSafetyLimits) -> list[str]:
             f"got {limits.derate_temperature!r}"
         )
     return errors
+
+
+def from_device(
+    description: Any,
+    rom_margin: float = math.radians(1.0),
+    ambient_temperature: float = ZERO_CELSIUS + 25.0,
+    derate_band: float = 25.0,
+    reject_factor: float = 2.0,
+) -> JointSafetyLimits:
+    """The limits of one joint from its `exo_pantoe_control.device.JointDescription`.
+
+    rom_margin: cut current driving past a ROM end this close to it [rad]; derate_band: the
+    thermal derating starts this many kelvin below the winding maximum; reject_factor: a
+    set-point above this many peak currents is garbage, not a request to clip.
+    """
+    motor = description.motor
+    return JointSafetyLimits(
+        joint=description.name,
+        angle_min=float(description.angle_min),
+        angle_max=float(description.angle_max),
+        rom_margin=rom_margin,
+        max_joint_velocity=float(description.velocity_limit),
+        deflection_min=float(description.deflection_min),
+        deflection_max=float(description.deflection_max),
+        peak_current=float(motor.peak_current),
+        reject_current=reject_factor * float(motor.peak_current),
+        winding_resistance=float(motor.resistance),
+        thermal_resistance=float(motor.thermal_resistance),
+        thermal_time_constant=float(motor.thermal_time_constant),
+        ambient_temperature=ambient_temperature,
+        derate_temperature=float(motor.max_winding_temperature) - derate_band,
+        max_winding_temperature=float(motor.max_winding_temperature),
+        rated_continuous_current=float(motor.continuous_current),
+    )

@@ -1,0 +1,113 @@
+"""TickSamples -> ROS messages (message types only, no node): used by the HAL node and the
+DDS-free fast mode alike, so both publish byte-identical messages. `seq` is left to the
+publisher (common.publish.CountingPublisher) unless given."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+
+from exo_pantoe_control.hardware.backend import GroundTruth
+from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples
+from exo_pantoe_msgs.msg import FootSensors, SeaState, SimGroundTruth
+
+_NS = 1_000_000_000
+
+# Fields copied one to one from JointSample into SeaState.
+_SEA_FIELDS = (
+    "tick",
+    "encoder_counts",
+    "motor_angle",
+    "motor_velocity",
+    "spring_deflection",
+    "motor_current",
+    "motor_voltage",
+    "bus_voltage",
+    "bus_current",
+    "winding_temperature",
+    "status",
+    "joint_angle",
+    "joint_velocity",
+    "spring_force",
+    "joint_torque",
+    "moment_arm",
+    "current_limit",
+)
+_GT_FIELDS = tuple(f for f in GroundTruth.__dataclass_fields__)
+
+
+def stamp(stamp_ns: int) -> Time:
+    return Time(sec=stamp_ns // _NS, nanosec=stamp_ns % _NS)
+
+
+def header(stamp_ns: int, frame_id: str = "") -> Header:
+    return Header(stamp=stamp(stamp_ns), frame_id=frame_id)
+
+
+def sea_state(sample: JointSample, seq: int = 0) -> SeaState:
+    msg = SeaState(header=header(sample.stamp_ns, sample.joint), seq=seq)
+    for name in _SEA_FIELDS:
+        setattr(msg, name, getattr(sample, name))
+    return msg
+
+
+def foot_sensors(sample: FootSample, seq: int = 0) -> FootSensors:
+    return FootSensors(
+        header=header(sample.stamp_ns, "foot"),
+        seq=seq,
+        tick=sample.tick,
+        heel_force=sample.heel_force,
+        forefoot_force=sample.forefoot_force,
+        toe_force=sample.toe_force,
+        vertical_load=sample.vertical_load,
+    )
+
+
+def ground_truth(samples: TickSamples, seq: int = 0) -> SimGroundTruth | None:
+    gt = samples.ground_truth
+    if gt is None:
+        return None
+    msg = SimGroundTruth(header=header(samples.stamp_ns), seq=seq, tick=samples.tick)
+    for name in _GT_FIELDS:
+        setattr(msg, name, getattr(gt, name))
+    return msg
+
+
+def joint_state(samples: TickSamples) -> JointState:
+    names, pos, vel, eff = samples.joint_states()
+    return JointState(
+        header=header(samples.stamp_ns), name=names, position=pos, velocity=vel, effort=eff
+    )
+
+
+def clock(samples: TickSamples) -> Clock:
+    return Clock(clock=stamp(samples.stamp_ns))
+
+
+def diagnostics(
+    stamp_ns: int, statuses: list[tuple[str, int, str, Mapping[str, object]]]
+) -> DiagnosticArray:
+    """statuses: (name, level (DiagnosticStatus.OK/WARN/ERROR/STALE), message, key/values)."""
+    out = DiagnosticArray(header=header(stamp_ns))
+    for name, level, message, values in statuses:
+        out.status.append(
+            DiagnosticStatus(
+                level=bytes([level]),
+                name=name,
+                message=message,
+                hardware_id="exo_pantoe",
+                values=[KeyValue(key=k, value=_fmt(v)) for k, v in values.items()],
+            )
+        )
+    return out
+
+
+def _fmt(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)

@@ -1,0 +1,16 @@
+"""Errors of the hardware layer (HAL core, calibration, node parameters)."""
+
+from __future__ import annotations
+
+from exo_pantoe_control.hardware.backend import BackendError
+
+
+class HalError(RuntimeError):
+    """The HAL core was used out of order or given something it cannot use."""
+
+
+class CalibrationError(HalError):
+    """A calibration file is unreadable or holds values out of range; the message names them."""
+
+
+__all__ = ["BackendError", "CalibrationError", "HalError"]
