@@ -25,6 +25,16 @@ COMMANDS = {
     "exo-pantoe-bag": "exo_pantoe_control.recording.cli:main",
 }
 
+
+def _params_data_files() -> list[tuple[str, list[str]]]:
+    """params/**.yaml -> share/<pkg>/params/** (node parameter files, scenarios, foot cases)."""
+    groups: dict[str, list[str]] = {}
+    for path in sorted((HERE / "params").rglob("*.yaml")):
+        rel = path.relative_to(HERE)
+        groups.setdefault(f"share/{PACKAGE}/{rel.parent}", []).append(str(rel))
+    return sorted(groups.items())
+
+
 setup(
     name=PACKAGE,
     version="0.1.0",
@@ -33,10 +43,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
-        (
-            f"share/{PACKAGE}/params",
-            sorted(str(p.relative_to(HERE)) for p in (HERE / "params").glob("*.yaml")),
-        ),
+        *_params_data_files(),
         ("bin", [f"bin/{name}" for name in COMMANDS]),
     ],
     install_requires=["setuptools"],
