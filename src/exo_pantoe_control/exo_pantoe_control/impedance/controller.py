@@ -21,13 +21,27 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from exo_pantoe_control.device import JointDescription
 from exo_pantoe_control.gait_phase.events import Phase
 from exo_pantoe_control.safety.status import LATCHED_FAULTS, Status
 
+from .errors import ControllerParameterError
 from .force_loop import ForceLoop, Transmission
 from .law import TRANSPARENT, Blender, ImpedanceSet, clamp, holding_set
 from .params import PHASE_KEYS, ControllerParams
 from .toe import ToeMode, ToeSchedule
+
+
+def transmission_for(joint: JointDescription) -> Transmission:
+    """The feedforward constants of one joint of the device description."""
+    return Transmission(
+        torque_constant=joint.motor.torque_constant,
+        lead=joint.lead,
+        efficiency_forward=joint.screw_efficiency_forward,
+        efficiency_backward=joint.backward_efficiency,  # 0 when the screw is self-locking
+        friction_torque=joint.motor.friction_torque,
+    )
+
 
 # Below this |moment arm| [m] no spring force can make a torque: ask for none.
 MIN_MOMENT_ARM = 1e-4
@@ -134,7 +148,7 @@ class SeaImpedanceController:
     def set_params(self, params: ControllerParams) -> None:
         """Apply (already validated) parameters; impedance changes blend in, never jump."""
         if params.joint != self.joint:
-            raise ValueError(
+            raise ControllerParameterError(
                 f"joint: params are for {params.joint!r}, controller is {self.joint!r}"
             )
         self._params = params
@@ -150,7 +164,7 @@ class SeaImpedanceController:
             self._hold = params.hold_servo()
 
     def update_params(self, changes: Mapping[str, Any]) -> None:
-        """Validate `changes` against the current values and apply them (raises naming the field)."""
+        """Validate `changes` against the current values and apply them (errors name the field)."""
         self.set_params(self._params.replace(changes))
 
     def reset(self) -> None:
@@ -198,11 +212,10 @@ class SeaImpedanceController:
                 self._toe.hold_motor_angle, sample.motor_angle, sample.motor_velocity
             )
             hold_current = hold_p + hold_d
+        elif self._prev_mode == ToeMode.HOLD:
+            self._blender.restart_from(holding_set(sample.joint_torque), target, time)
         else:
-            if self._prev_mode == ToeMode.HOLD:
-                self._blender.restart_from(holding_set(sample.joint_torque), target, time)
-            else:
-                self._blender.retarget(target, time)
+            self._blender.retarget(target, time)
         self._prev_mode = mode
         imp = self._blender.value(time)
         if hold_current is None:

@@ -57,12 +57,12 @@ TOE_TABLE: dict[str, tuple[float, float, float, float]] = {
 
 # Joint-specific defaults of the scalar parameters: (ankle, toe).
 _JOINT_DEFAULTS: dict[str, tuple[float, float]] = {
-    "assistance": (0.15, 1.0),
+    "assistance": (0.1, 1.0),
     "torque_limit": (40.0, 10.0),
     "force_loop.kp": (0.02, 0.02),
-    "force_loop.ki": (0.5, 0.5),
-    "force_loop.kd": (0.0004, 0.0004),
-    "force_loop.derivative_cutoff_hz": (60.0, 60.0),
+    "force_loop.ki": (1.0, 1.0),
+    "force_loop.kd": (0.0012, 0.0012),
+    "force_loop.derivative_cutoff_hz": (150.0, 150.0),
     "force_loop.integrator_limit": (1.0, 0.5),
     "force_loop.current_limit": (8.0, 3.0),
 }

@@ -1,0 +1,67 @@
+"""Controller parameters: defaults valid, bad values refused naming the field and range."""
+
+from __future__ import annotations
+
+import pytest
+
+from exo_pantoe_control.gait_phase.events import Phase
+from exo_pantoe_control.impedance.errors import ControllerParameterError
+from exo_pantoe_control.impedance.params import ControllerParams, flatten, specs
+
+
+@pytest.mark.parametrize("joint", ["ankle", "toe"])
+def test_defaults_are_valid(joint: str) -> None:
+    p = ControllerParams.from_mapping(joint)
+    assert p["clock"] == "realtime"
+    for phase in (Phase.LOADING, Phase.PUSH_OFF, Phase.SWING):
+        assert p.phase_set(phase).stiffness >= 0.0
+
+
+def test_per_kg_times_mass_times_assistance() -> None:
+    p = ControllerParams.from_mapping(
+        "ankle", {"body_mass": 80.0, "assistance": 0.5, "mid_stance": {"stiffness_per_kg": 5.0}}
+    )
+    assert p.phase_set(Phase.MID_STANCE).stiffness == pytest.approx(200.0)
+
+
+def test_out_of_range_names_field_and_range() -> None:
+    with pytest.raises(ControllerParameterError, match=r"assistance: 3\.0 .*\[0, 1\.5\]"):
+        ControllerParams.from_mapping("ankle", {"assistance": 3.0})
+
+
+def test_unknown_name_refused() -> None:
+    with pytest.raises(ControllerParameterError, match="push_of.stiffness_per_kg: unknown"):
+        ControllerParams.from_mapping("ankle", {"push_of": {"stiffness_per_kg": 1.0}})
+
+
+def test_toe_only_fields_refused_for_ankle() -> None:
+    with pytest.raises(ControllerParameterError, match="toe.trigger"):
+        ControllerParams.from_mapping("ankle", {"toe.trigger": "angle_peak"})
+
+
+def test_bad_trigger_choice() -> None:
+    with pytest.raises(ControllerParameterError, match="toe.trigger"):
+        ControllerParams.from_mapping("toe", {"toe.trigger": "sometime"})
+
+
+def test_cross_check_integrator_vs_current_limit() -> None:
+    with pytest.raises(ControllerParameterError, match="force_loop.integrator_limit"):
+        ControllerParams.from_mapping(
+            "ankle", {"force_loop.integrator_limit": 5.0, "force_loop.current_limit": 2.0}
+        )
+
+
+def test_toe_torque_clamped_to_tension_only() -> None:
+    lo, hi = ControllerParams.from_mapping("toe").torque_bounds
+    assert hi == 0.0
+    assert lo < 0.0
+    assert ControllerParams.from_mapping("ankle").torque_bounds[1] > 0.0
+
+
+def test_flatten_nested() -> None:
+    assert flatten({"a": {"b": 1, "c": {"d": 2}}}) == {"a.b": 1, "a.c.d": 2}
+
+
+def test_unknown_joint() -> None:
+    with pytest.raises(ControllerParameterError, match="joint"):
+        specs("knee")
