@@ -42,7 +42,7 @@ def sample(
 ) -> SeaSample:
     return SeaSample(
         tick=tick,
-        time=tick * 0.001,
+        stamp_ns=tick * 1_000_000,
         joint_angle=angle,
         joint_velocity=velocity,
         spring_force=force,
@@ -144,11 +144,11 @@ def test_live_change_blends_and_bad_one_is_refused() -> None:
     assert c.params["assistance"] == 0.2
 
 
-def run_toe_push_off(c: SeaImpedanceController, trigger_at_peak: bool = True) -> list:
+def run_toe_push_off(c: SeaImpedanceController) -> list:
     """A synthetic HO->TO: the toe bends up to 0.5 rad and comes back; Spring 2 extends."""
     states = []
     tick = 0
-    for n in range(50):  # terminal stance, toe flat
+    for _ in range(50):  # terminal stance, toe flat
         _, s = c.update(sample(tick, 0.0, arm=TOE_ARM), PhaseInfo(tick, int(Phase.TERMINAL_STANCE)))
         tick += 1
     for n in range(200):  # HO -> TO
@@ -160,7 +160,7 @@ def run_toe_push_off(c: SeaImpedanceController, trigger_at_peak: bool = True) ->
         )
         states.append(s)
         tick += 1
-    for n in range(50):
+    for _ in range(50):
         _, s = c.update(sample(tick, 0.1, arm=TOE_ARM), PhaseInfo(tick, int(Phase.SWING)))
         states.append(s)
         tick += 1

@@ -30,22 +30,22 @@ def test_out_of_range_names_field_and_range() -> None:
 
 
 def test_unknown_name_refused() -> None:
-    with pytest.raises(ControllerParameterError, match="push_of.stiffness_per_kg: unknown"):
+    with pytest.raises(ControllerParameterError, match=r"push_of\.stiffness_per_kg: unknown"):
         ControllerParams.from_mapping("ankle", {"push_of": {"stiffness_per_kg": 1.0}})
 
 
 def test_toe_only_fields_refused_for_ankle() -> None:
-    with pytest.raises(ControllerParameterError, match="toe.trigger"):
+    with pytest.raises(ControllerParameterError, match=r"toe\.trigger"):
         ControllerParams.from_mapping("ankle", {"toe.trigger": "angle_peak"})
 
 
 def test_bad_trigger_choice() -> None:
-    with pytest.raises(ControllerParameterError, match="toe.trigger"):
+    with pytest.raises(ControllerParameterError, match=r"toe\.trigger"):
         ControllerParams.from_mapping("toe", {"toe.trigger": "sometime"})
 
 
 def test_cross_check_integrator_vs_current_limit() -> None:
-    with pytest.raises(ControllerParameterError, match="force_loop.integrator_limit"):
+    with pytest.raises(ControllerParameterError, match=r"force_loop\.integrator_limit"):
         ControllerParams.from_mapping(
             "ankle", {"force_loop.integrator_limit": 5.0, "force_loop.current_limit": 2.0}
         )

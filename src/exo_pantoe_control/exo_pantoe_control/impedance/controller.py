@@ -48,12 +48,13 @@ MIN_MOMENT_ARM = 1e-4
 
 
 class SeaSampleLike(Protocol):
-    """What the controller reads of a sample (the SeaState fields; `time` = header stamp)."""
+    """What the controller reads of a sample (the SeaState fields; `stamp_ns` = header stamp).
+    `hardware.samples.JointSample` is one."""
 
     @property
     def tick(self) -> int: ...
     @property
-    def time(self) -> float: ...
+    def stamp_ns(self) -> int: ...
     @property
     def motor_angle(self) -> float: ...
     @property
@@ -79,7 +80,7 @@ class SeaSample:
     """A plain sample with the SeaState fields the controller uses (tests, offline tools)."""
 
     tick: int
-    time: float
+    stamp_ns: int  # HAL clock [ns]
     joint_angle: float
     joint_velocity: float
     spring_force: float
@@ -180,7 +181,7 @@ class SeaImpedanceController:
         self, sample: SeaSampleLike, phase_info: PhaseInfo | None
     ) -> tuple[float | None, ControllerStateData]:
         """The answer to one sample: (current [A], or None for DISABLED; the state to publish)."""
-        time = float(sample.time)
+        time = sample.stamp_ns * 1e-9
         dt = self._nominal_period
         if self._prev_time is not None and time > self._prev_time:
             dt = time - self._prev_time
