@@ -1,0 +1,164 @@
+"""System tests: the whole stack as separate processes, lockstep, recorded, analysed."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.system.bagtools import read_msgs, read_raw
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+EVENTS = {1: "HS", 2: "FF", 3: "MS", 4: "HO", 5: "TO"}
+SAMPLE_TOPICS = ["/exo/ankle/sea_state", "/exo/toe/sea_state", "/exo/foot_sensors"]
+
+
+def _run(tmp: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        ["exo-pantoe-run", "--out", str(tmp), *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
+def _bag_of(proc: subprocess.CompletedProcess[str]) -> Path:
+    for line in proc.stdout.splitlines():
+        if line.startswith("bag: "):
+            return Path(line[5:].strip())
+    raise AssertionError(f"no bag path printed:\n{proc.stdout}\n{proc.stderr}")
+
+
+def _leftover_nodes(tag: str) -> list[str]:
+    out = subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True, check=True)
+    return [ln for ln in out.stdout.splitlines() if tag in ln and "ps -eo" not in ln]
+
+
+@pytest.fixture(scope="module")
+def lockstep_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    tmp = tmp_path_factory.mktemp("lockstep")
+    proc = _run(tmp, "--scenario", "active_toe", "--strides", "10", "--seed", "7")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert _leftover_nodes(str(tmp)) == [], "node processes left behind"
+    return _bag_of(proc), proc.stdout
+
+
+def test_every_stride_shows_all_events_in_order(lockstep_run: tuple[Path, str]) -> None:
+    bag, _ = lockstep_run
+    phases = read_msgs(bag, ["/exo/gait_phase"])["/exo/gait_phase"]
+    events: list[str] = []
+    last = None
+    for msg in phases:
+        key = (msg.last_event, msg.last_event_time)
+        if msg.last_event and key != last:
+            events.append(EVENTS[msg.last_event])
+            last = key
+    first_hs = events.index("HS")
+    cycle = ["HS", "FF", "MS", "HO", "TO"]
+    strides = [events[i : i + 5] for i in range(first_hs, len(events) - 4, 5)]
+    assert len(strides) >= 9, events
+    for s in strides:
+        assert s == cycle, f"stride events out of order: {s} in {events}"
+
+
+def test_no_watchdog_trip_and_no_loss(lockstep_run: tuple[Path, str]) -> None:
+    bag, _ = lockstep_run
+    msgs = read_msgs(bag, SAMPLE_TOPICS + ["/exo/gait_phase", "/exo/ankle/motor_command"])
+    for topic, items in msgs.items():
+        seqs = [m.seq for m in items]
+        assert seqs == list(range(len(seqs))), f"{topic}: lost messages (seq gaps)"
+    watchdog = 2  # SeaState.STATUS_FAULT_WATCHDOG
+    for topic in ("/exo/ankle/sea_state", "/exo/toe/sea_state"):
+        assert not any(m.status & watchdog for m in msgs[topic]), f"{topic}: watchdog tripped"
+        ticks = [m.tick for m in msgs[topic]]
+        assert ticks == list(range(len(ticks))), f"{topic}: skipped ticks"
+    n = len(msgs["/exo/ankle/sea_state"])
+    assert len(msgs["/exo/gait_phase"]) >= n - 1  # lockstep: one phase per tick
+    assert len(msgs["/exo/ankle/motor_command"]) >= n - 1
+
+
+def test_energy_report_exists_and_is_finite(lockstep_run: tuple[Path, str]) -> None:
+    bag, stdout = lockstep_run
+    assert "ankle" in stdout and "toe" in stdout
+    png = bag / "energy.png"
+    assert png.is_file() and png.stat().st_size > 1000
+    csv = png.with_suffix(".csv").read_text().splitlines()
+    assert len(csv) >= 2
+    numbers = [float(x) for row in csv[1:] for x in row.split(",") if _is_number(x)]
+    assert numbers and all(math.isfinite(x) for x in numbers)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def test_same_seed_same_samples_and_fast_mode_agrees(tmp_path: Path) -> None:
+    runs = []
+    for i, extra in enumerate([[], [], ["--fast"]]):
+        proc = _run(
+            tmp_path / str(i),
+            "--scenario",
+            "active_toe",
+            "--strides",
+            "3",
+            "--seed",
+            "11",
+            "--no-analysis",
+            *extra,
+        )
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        runs.append(read_raw(_bag_of(proc)))
+    first, second, fast = runs
+    for topic in SAMPLE_TOPICS + ["/exo/sim/ground_truth"]:
+        assert first[topic], f"{topic}: empty"
+        n = min(len(first[topic]), len(second[topic]), len(fast[topic]))
+        assert n > 2500, f"{topic}: only {n} samples"
+        assert first[topic][:n] == second[topic][:n], f"{topic}: lockstep runs differ"
+        assert first[topic][:n] == fast[topic][:n], f"{topic}: fast mode differs from lockstep"
+
+
+def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> None:
+    proc = subprocess.Popen(
+        ["exo-pantoe-run", "--out", str(tmp_path), "--strides", "6", "--no-analysis"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        victim = None
+        deadline = time.monotonic() + 120
+        while victim is None and time.monotonic() < deadline:
+            for line in _leftover_nodes(str(tmp_path)):
+                if "ankle_controller" in line and "--params-file" in line:
+                    victim = int(line.split()[0])
+            time.sleep(0.2)
+        assert victim is not None, "ankle_controller never started"
+        time.sleep(4.0)  # let it walk a little
+        os.kill(victim, signal.SIGKILL)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode != 0
+    assert "ankle_controller" in err, err
+    assert _leftover_nodes(str(tmp_path)) == [], "node processes left behind"
+    bag = next(p for p in tmp_path.iterdir() if p.is_dir() and not p.name.startswith("."))
+    states = read_msgs(bag, ["/exo/ankle/sea_state", "/exo/ankle/motor_command"])
+    samples = states["/exo/ankle/sea_state"]
+    commands = states["/exo/ankle/motor_command"]
+    last_answered = commands[-1].answers_tick
+    after = [s for s in samples if s.tick > last_answered + 10]
+    assert after, "the HAL published nothing after the controller died"
+    assert all(abs(s.motor_current) < 0.05 for s in after), "current not zero 10 ticks after loss"
