@@ -70,7 +70,7 @@ def test_every_stride_shows_all_events_in_order(lockstep_run: tuple[Path, str]) 
 
 def test_no_watchdog_trip_and_no_loss(lockstep_run: tuple[Path, str]) -> None:
     bag, _ = lockstep_run
-    msgs = read_msgs(bag, SAMPLE_TOPICS + ["/exo/gait_phase", "/exo/ankle/motor_command"])
+    msgs = read_msgs(bag, [*SAMPLE_TOPICS, "/exo/gait_phase", "/exo/ankle/motor_command"])
     for topic, items in msgs.items():
         seqs = [m.seq for m in items]
         assert seqs == list(range(len(seqs))), f"{topic}: lost messages (seq gaps)"
@@ -120,7 +120,7 @@ def test_same_seed_same_samples_and_fast_mode_agrees(tmp_path: Path) -> None:
         assert proc.returncode == 0, proc.stdout + proc.stderr
         runs.append(read_raw(_bag_of(proc)))
     first, second, fast = runs
-    for topic in SAMPLE_TOPICS + ["/exo/sim/ground_truth"]:
+    for topic in [*SAMPLE_TOPICS, "/exo/sim/ground_truth"]:
         assert first[topic], f"{topic}: empty"
         n = min(len(first[topic]), len(second[topic]), len(fast[topic]))
         assert n > 2500, f"{topic}: only {n} samples"
@@ -146,7 +146,7 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
         assert victim is not None, "ankle_controller never started"
         time.sleep(4.0)  # let it walk a little
         os.kill(victim, signal.SIGKILL)
-        out, err = proc.communicate(timeout=120)
+        _out, err = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
