@@ -129,8 +129,19 @@ def test_same_seed_same_samples_and_fast_mode_agrees(tmp_path: Path) -> None:
 
 
 def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> None:
+    # Realtime: in lockstep the HAL would (rightly) stop stepping when an answer is missing;
+    # in realtime it keeps ticking, so the bag shows what the watchdog does to the current.
     proc = subprocess.Popen(
-        ["exo-pantoe-run", "--out", str(tmp_path), "--strides", "6", "--no-analysis"],
+        [
+            "exo-pantoe-run",
+            "--out",
+            str(tmp_path),
+            "--strides",
+            "6",
+            "--no-analysis",
+            "--clock",
+            "realtime",
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
