@@ -1,0 +1,23 @@
+"""Command groups of `exo-pantoe-ctl` (entry point: `exo_pantoe_control.ctl:main`).
+
+Pure parts (no rclpy): `parser`, `values`, `msgyaml`, `rate`, `errors`. The command modules
+(`lifecycle`, `params`, `topic`, `hal`) and `session` need rclpy and are imported on use.
+"""
+
+from .errors import (
+    BadValueError,
+    CtlError,
+    NodeNotFoundError,
+    RefusedError,
+    ServiceTimeoutError,
+    UnknownTopicError,
+)
+
+__all__ = [
+    "BadValueError",
+    "CtlError",
+    "NodeNotFoundError",
+    "RefusedError",
+    "ServiceTimeoutError",
+    "UnknownTopicError",
+]

@@ -1,0 +1,74 @@
+"""`reset-fault`, `calibrate`, `estop`: the HAL's std_srvs/Trigger services and /exo/estop."""
+
+from __future__ import annotations
+
+import argparse
+
+from rclpy.duration import Duration
+from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
+
+from exo_pantoe_control.common import topics
+from exo_pantoe_control.common.qos import LATCHED_QOS
+
+from .errors import CtlError, RefusedError
+from .session import Session
+
+SERVICES = {
+    "reset-fault": topics.RESET_FAULT_SERVICE,
+    "calibrate": topics.CALIBRATE_SERVICE,
+    "estop": topics.ESTOP_SERVICE,
+}
+
+
+def trigger(s: Session, service: str) -> str:
+    """Call a Trigger service; its message if it succeeded, else raise with its message."""
+    s.wait_for_node(topics.HARDWARE_NODE)
+    resp = s.call(Trigger, service, Trigger.Request())
+    if not resp.success:
+        raise RefusedError(f"{service} refused: {resp.message or '(no message)'}")
+    return str(resp.message)
+
+
+def cmd_trigger(s: Session, args: argparse.Namespace) -> int:
+    if args.command == "estop" and (args.topic or args.release):
+        return _estop_topic(s, engaged=not args.release, hold=args.hold)
+    if args.command == "estop" and args.hold:
+        raise CtlError("--hold goes with --topic or --release (the service latches by itself)")
+    service = SERVICES[args.command]
+    message = trigger(s, service)
+    print(f"{service}: ok" + (f": {message}" if message else ""))
+    if args.command == "estop":
+        print("the HAL holds zero current until `exo-pantoe-ctl reset-fault`")
+    return 0
+
+
+def _estop_topic(s: Session, engaged: bool, hold: bool) -> int:
+    pub = s.node.create_publisher(Bool, topics.ESTOP, LATCHED_QOS)
+    if not s.wait_for(lambda: pub.get_subscription_count() > 0) and not hold:
+        raise CtlError(
+            f"nobody subscribes to {topics.ESTOP} within {s.timeout:g} s: "
+            f"the {'e-stop' if engaged else 'release'} reached no node "
+            "(is hardware_node running? `exo-pantoe-ctl estop` uses the service)"
+        )
+    pub.publish(Bool(data=engaged))
+    acked = pub.wait_for_all_acked(Duration(seconds=s.timeout))
+    n = pub.get_subscription_count()
+    what = "True (e-stop)" if engaged else "False (release)"
+    print(
+        f"{topics.ESTOP}: published {what} to {n} subscriber(s)"
+        + ("" if acked else ", not all acknowledged")
+    )
+    if not engaged:
+        print(
+            "note: releasing the topic does not clear the HAL's latched e-stop fault; "
+            "run `exo-pantoe-ctl reset-fault` once it is safe"
+        )
+    if hold:
+        # The latched value lives as long as its publisher: stay, so late joiners get it too.
+        print(f"holding {topics.ESTOP} latched; Ctrl-C to stop", flush=True)
+        while True:
+            s.spin_once(0.2)
+    if not acked:
+        raise CtlError(f"{topics.ESTOP}: not every subscriber acknowledged within {s.timeout:g} s")
+    return 0

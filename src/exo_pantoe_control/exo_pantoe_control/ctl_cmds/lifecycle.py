@@ -1,0 +1,176 @@
+"""`nodes`, `state get|set`, `up`, `down`: lifecycle of by-hand started nodes."""
+
+from __future__ import annotations
+
+import argparse
+
+from lifecycle_msgs.srv import ChangeState, GetAvailableTransitions, GetState
+from rclpy.node import NodeNameNonExistentError
+
+from exo_pantoe_control.common import topics
+
+from .errors import NodeNotFoundError, RefusedError
+from .parser import STARTUP_ORDER, startup_order
+from .session import Session, fqn
+
+# Where a transition ends when it succeeds: asking for it again there is a no-op.
+GOAL = {
+    "configure": "inactive",
+    "activate": "active",
+    "deactivate": "inactive",
+    "cleanup": "unconfigured",
+    "shutdown": "finalized",
+}
+
+
+def get_state(s: Session, node: str) -> str:
+    name = fqn(node)
+    resp = s.call(GetState, f"{name}/get_state", GetState.Request())
+    return str(resp.current_state.label)
+
+
+def set_state(s: Session, node: str, transition: str) -> str:
+    """Request `transition`; return the new state, or raise naming the node and transition."""
+    name = fqn(node)
+    before = get_state(s, name)
+    if before == GOAL[transition]:
+        print(f"{name}: already {before} (nothing to {transition})")
+        return before
+    avail = s.call(
+        GetAvailableTransitions,
+        f"{name}/get_available_transitions",
+        GetAvailableTransitions.Request(),
+    )
+    ids = {t.transition.label: t.transition.id for t in avail.available_transitions}
+    if transition not in ids:
+        allowed = ", ".join(sorted(ids)) or "none"
+        raise RefusedError(
+            f"{name}: cannot {transition} from {before} (available from {before}: {allowed})"
+        )
+    req = ChangeState.Request()
+    req.transition.id = ids[transition]
+    resp = s.call(ChangeState, f"{name}/change_state", req)
+    after = get_state(s, name)
+    if not resp.success:
+        raise RefusedError(
+            f"{name}: {transition} FAILED ({before} -> {after}); the node's log says why"
+        )
+    print(f"{name}: {transition} ok ({before} -> {after})")
+    return after
+
+
+def cmd_state(s: Session, args: argparse.Namespace) -> int:
+    name = s.wait_for_node(args.node)
+    if args.action == "get":
+        print(f"{name}: {get_state(s, name)}")
+        return 0
+    set_state(s, name, args.transition)
+    return 0
+
+
+def cmd_nodes(s: Session, args: argparse.Namespace) -> int:
+    names = s.settle(lambda: s.node_names(hidden=args.all))
+    futures = {}
+    clients = []
+    for name in names:
+        if s.has_service(name, f"{name}/get_state"):
+            client = s.node.create_client(GetState, f"{name}/get_state")
+            clients.append(client)
+            futures[name] = client.call_async(GetState.Request())
+    # Ask every lifecycle node at once; one slow node costs one timeout, not one each.
+    s.wait_for(lambda: _spin_until_done(s, futures.values()))
+    for name in names:
+        fut = futures.get(name)
+        if fut is None:
+            print(name)
+        elif fut.done():
+            print(f"{name} [{fut.result().current_state.label}]")
+        else:
+            print(f"{name} [no answer from get_state]")
+    for client in clients:
+        s.node.destroy_client(client)
+    return 0
+
+
+def _spin_until_done(s: Session, futures: object) -> bool:
+    pending = [f for f in futures if not f.done()]  # type: ignore[attr-defined]
+    if pending:
+        s.spin_once(0.05)
+    return all(f.done() for f in futures)  # type: ignore[attr-defined]
+
+
+def _targets(s: Session, given: list[str]) -> list[str]:
+    """The nodes named on the command line, or every stack node that is running."""
+    if given:
+        return startup_order([s.wait_for_node(n) for n in given])
+    wanted = [fqn(n) for n in STARTUP_ORDER]
+    running = s.settle(lambda: [n for n in wanted if n in s.node_names()])
+    if not running:
+        raise NodeNotFoundError(
+            f"none of the stack nodes ({', '.join(STARTUP_ORDER)}) is running "
+            f"within {s.timeout:g} s"
+        )
+    for name in wanted:
+        if name not in running:
+            print(f"{name}: not running, skipped")
+    return running
+
+
+_LEVEL = ("unconfigured", "inactive", "active")
+_UP = {"unconfigured": "configure", "inactive": "activate"}
+_DOWN = {"active": "deactivate", "inactive": "cleanup"}
+
+
+def _bring(s: Session, name: str, goal: str, up: bool) -> None:
+    """Walk the node towards `goal`, never past it the other way (an ACTIVE node stays ACTIVE
+    when `up` asks for at least INACTIVE)."""
+    state = get_state(s, name)
+    if state not in _LEVEL:
+        raise RefusedError(f"{name}: is {state}; cannot bring it {'up' if up else 'down'}")
+
+    def short_of_goal(state: str) -> bool:
+        level, target = _LEVEL.index(state), _LEVEL.index(goal)
+        return level < target if up else level > target
+
+    while short_of_goal(state):
+        state = set_state(s, name, (_UP if up else _DOWN)[state])
+
+
+def cmd_up(s: Session, args: argparse.Namespace) -> int:
+    names = _targets(s, args.nodes)
+    hal = fqn(topics.HARDWARE_NODE)
+    for name in names:
+        _bring(s, name, "inactive", up=True)  # configure every node first
+    for name in names:
+        if name != hal:
+            _bring(s, name, "active", up=True)
+    if hal in names:
+        _report_hal_subscribers(s, hal)
+        _bring(s, hal, "active", up=True)  # last: it publishes tick 0 on activation
+    return 0
+
+
+def cmd_down(s: Session, args: argparse.Namespace) -> int:
+    names = list(reversed(_targets(s, args.nodes)))  # HAL first: zero current before the rest
+    for name in names:
+        _bring(s, name, "inactive", up=False)
+    for name in names:
+        _bring(s, name, "unconfigured", up=False)
+    return 0
+
+
+def _report_hal_subscribers(s: Session, hal: str) -> None:
+    """Wait until the HAL's topics' subscriber counts settle, and show them, before activating.
+
+    DESIGN.md: activate the HAL once its publishers have their subscribers; the CLI sees the
+    same discovery traffic as the HAL, so a settled count here is the practical check.
+    """
+    ns, _, base = hal.rpartition("/")
+    try:
+        published = [t for t, _ in s.node.get_publisher_names_and_types_by_node(base, ns or "/")]
+    except NodeNameNonExistentError as exc:
+        raise NodeNotFoundError(f"{hal} left the graph before its activation") from exc
+    stack_topics = [t for t in published if t.startswith("/exo/")]
+    counts = s.settle(lambda: [s.node.count_subscribers(t) for t in stack_topics])
+    for topic, n in zip(stack_topics, counts, strict=True):
+        print(f"{hal}: {topic} has {n} subscriber(s)")

@@ -1,0 +1,121 @@
+"""`param list|get|set|describe|dump` through a node's rcl_interfaces parameter services."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
+from rclpy.parameter import parameter_value_to_python
+
+from . import values
+from .errors import BadValueError, RefusedError
+from .msgyaml import params_yaml
+from .session import Session
+
+_FIELD = {
+    values.BOOL: "bool_value",
+    values.INTEGER: "integer_value",
+    values.DOUBLE: "double_value",
+    values.STRING: "string_value",
+    values.BOOL_ARRAY: "bool_array_value",
+    values.INTEGER_ARRAY: "integer_array_value",
+    values.DOUBLE_ARRAY: "double_array_value",
+    values.STRING_ARRAY: "string_array_value",
+}
+
+
+def to_parameter_value(value: Any, type_id: int) -> ParameterValue:
+    pv = ParameterValue(type=type_id)
+    setattr(pv, _FIELD[type_id], value)
+    return pv
+
+
+def list_names(s: Session, node: str) -> list[str]:
+    resp = s.call(ListParameters, f"{node}/list_parameters", ListParameters.Request())
+    return sorted(resp.result.names)
+
+
+def get_values(s: Session, node: str, names: list[str]) -> list[ParameterValue]:
+    resp = s.call(GetParameters, f"{node}/get_parameters", GetParameters.Request(names=names))
+    return list(resp.values)
+
+
+def _get_one(s: Session, node: str, name: str) -> ParameterValue:
+    (pv,) = get_values(s, node, [name])
+    if pv.type == ParameterType.PARAMETER_NOT_SET:
+        known = list_names(s, node)
+        if name not in known:
+            raise BadValueError(
+                f"{node} has no parameter {name!r} (`exo-pantoe-ctl param list {node}`)"
+            )
+    return pv
+
+
+def cmd_param(s: Session, args: argparse.Namespace) -> int:
+    node = s.wait_for_node(args.node)
+    if args.action == "list":
+        for name in list_names(s, node):
+            print(name)
+    elif args.action == "get":
+        pv = _get_one(s, node, args.name)
+        print(values.format_value(parameter_value_to_python(pv)))
+    elif args.action == "set":
+        _set(s, node, args.name, args.value)
+    elif args.action == "describe":
+        _describe(s, node, args.name)
+    else:  # dump
+        names = list_names(s, node)
+        pvs = get_values(s, node, names)
+        print(
+            params_yaml(
+                node, {n: parameter_value_to_python(v) for n, v in zip(names, pvs, strict=True)}
+            )
+        )
+    return 0
+
+
+def _set(s: Session, node: str, name: str, text: str) -> None:
+    current = _get_one(s, node, name)
+    value = values.coerce(values.parse_value(text), int(current.type), name)
+    type_id = int(current.type) or values.infer_type(value)
+    param = Parameter(name=name, value=to_parameter_value(value, type_id))
+    resp = s.call(
+        SetParameters, f"{node}/set_parameters", SetParameters.Request(parameters=[param])
+    )
+    (result,) = resp.results
+    shown = values.format_value(value)
+    if not result.successful:
+        # The node's reason verbatim: it names the field and the allowed range.
+        raise RefusedError(f"{node} refused {name} = {shown}: {result.reason}")
+    old = values.format_value(parameter_value_to_python(current))
+    print(f"{node}: {name} = {shown} (was {old})")
+
+
+def _describe(s: Session, node: str, name: str) -> None:
+    _get_one(s, node, name)
+    resp = s.call(
+        DescribeParameters,
+        f"{node}/describe_parameters",
+        DescribeParameters.Request(names=[name]),
+    )
+    (d,) = resp.descriptors
+    lines = [
+        f"parameter: {d.name}",
+        f"  type: {values.TYPE_NAMES.get(d.type, str(d.type))}",
+        f"  description: {d.description or '(none)'}",
+    ]
+    for r in d.floating_point_range:
+        step = f", step {r.step:g}" if r.step else ""
+        lines.append(f"  range: [{r.from_value:g}, {r.to_value:g}]{step}")
+    for r in d.integer_range:
+        step = f", step {r.step}" if r.step else ""
+        lines.append(f"  range: [{r.from_value}, {r.to_value}]{step}")
+    if d.additional_constraints:
+        lines.append(f"  constraints: {d.additional_constraints}")
+    if d.read_only:
+        lines.append("  read only: true")
+    if d.dynamic_typing:
+        lines.append("  dynamic typing: true")
+    print("\n".join(lines))
