@@ -1,0 +1,425 @@
+"""Series-elastic actuator physics for one joint: current driver, DC motor, ball screw, spring,
+linkage (from control's device description) and the joint's own inertia against its load.
+
+Model (docs/device.md, "Plant"):
+* Driver: an ideal current loop within its voltage limit. The electrical time constant L/R is
+  0.17 ms (ankle) / 0.04 ms (toe), far below the 1 ms tick, so within the limit the winding
+  current reaches the set-point in a few tau and is held; outside it the current is what the
+  available voltage allows, i = clamp(i_set, (-V_max - k w)/R, (V_max - k w)/R). The energy
+  of the inductance (L i^2 / 2) is booked at each change of current. Open circuit (set-point
+  None): the bridge is off and no current flows unless the back-EMF exceeds the bus plus two
+  diode drops (the freewheel diodes then conduct into the battery).
+  Driver loss 2 R_on i^2 + f_pwm t_sw V_bus |i| + P_q (enabled) or 2 V_d |i| (diodes).
+* Rotor: J w' = k_M i - friction - screw friction + spring load reflected through the screw.
+  Coulomb friction with stiction (implicit, so the rotor can rest), viscous friction.
+* Ball screw: forward efficiency when the motor drives the load, backward efficiency when the
+  load drives the motor; self-locking = backward efficiency 0 (the load alone cannot move it).
+  Both are a Coulomb-like friction whose level is proportional to the transmitted force.
+* Spring + linkage: U = k x^2 / 2 with x = X(joint angle, nut) (tension only: k max(x, 0)^2 / 2).
+* Joint: I theta'' = tau_device + tau_load + tau_stops, with tau_load a linear impedance set
+  per tick (the wearer's, or none for a free limb) and penalty stops just past the range of
+  motion. Rigid plate: the joint is locked (theta = 0).
+Integration: position Verlet (drift-kick-drift) with `substeps` equal substeps per write.
+Forces are evaluated at the midpoint of each substep, so the work of every force is exactly
+(force at the midpoint) x (displacement), and the energy books close up to the midpoint-rule
+error of the linkage's curvature: `last_energy` holds the terms of the last write and
+tests/sim/test_sea_energy.py checks them. Plain floats + math in the step: a numpy call per
+substep would cost more than the whole physics.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from exo_pantoe_control.device import AnkleGuideBar, JointDescription, ToeLever
+from exo_pantoe_sim.sea_errors import PlantError
+
+TWO_PI = 2.0 * math.pi
+
+
+class JointLoad(NamedTuple):
+    """Linear impedance acting on the joint during one write:
+    tau = torque + stiffness (angle_ref + velocity_ref t - theta) + damping (velocity_ref - omega),
+    t from the start of the write (the reference moves on at its velocity; the wearer's
+    `joint_torque` is this form, with torque = inertia x intended acceleration)."""
+
+    stiffness: float = 0.0  # [N m/rad]
+    damping: float = 0.0  # [N m s/rad]
+    angle_ref: float = 0.0  # [rad]
+    velocity_ref: float = 0.0  # [rad/s]
+    torque: float = 0.0  # feedforward [N m]
+
+
+FREE_LIMB = JointLoad()
+
+
+class EnergyTerms(NamedTuple):
+    """Energy of one joint's actuator over one write [J]. Balance: battery = driver_loss +
+    copper_loss + friction_loss + screw_loss + joint_work + d_spring + d_rotor + d_inductance."""
+
+    battery: float  # drawn from the battery (< 0: regeneration)
+    driver_loss: float
+    copper_loss: float
+    friction_loss: float  # rotor Coulomb + viscous
+    screw_loss: float  # ball-screw friction (efficiency)
+    joint_work: float  # mechanical work the device did on the joint
+    d_spring: float  # change of spring energy
+    d_rotor: float  # change of rotor kinetic energy
+    d_inductance: float  # change of L i^2 / 2
+
+    @property
+    def residual(self) -> float:
+        """battery minus the sum of where it went [J]."""
+        return self.battery - (
+            self.driver_loss
+            + self.copper_loss
+            + self.friction_loss
+            + self.screw_loss
+            + self.joint_work
+            + self.d_spring
+            + self.d_rotor
+            + self.d_inductance
+        )
+
+    @property
+    def magnitude(self) -> float:
+        """Sum of the terms' magnitudes [J] (the scale the residual is judged against)."""
+        return sum(abs(v) for v in self)
+
+    def __add__(self, other: object) -> EnergyTerms:
+        if not isinstance(other, EnergyTerms):
+            return NotImplemented
+        return EnergyTerms(*(a + b for a, b in zip(self, other, strict=True)))
+
+
+ZERO_ENERGY = EnergyTerms(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class PlantOptions:
+    """Joint-side options of one SEA plant."""
+
+    limb_inertia: float  # inertia about the joint (device segment + wearer limb) [kg m^2]
+    locked: bool = False  # rigid plate: the joint is held at `locked_angle`
+    locked_angle: float = 0.0  # [rad]
+    stop_margin: float = math.radians(5.0)  # penalty stops this far past the range of motion
+    stop_stiffness: float = 50.0  # [N m/rad]
+    stop_damping: float = 0.5  # [N m s/rad] (only while in a stop)
+    ambient_temperature: float = 298.15  # [K]
+    end_stop_stiffness: float = 2.0e5  # ball-screw end stops at the nut travel limits [N/m]
+    end_stop_damping_ratio: float = 0.3  # of the rotor against the end stop [-]
+
+
+class SeaPlant:
+    """One joint's SEA. Mutable state is public (read it, do not write it between steps)."""
+
+    def __init__(self, joint: JointDescription, options: PlantOptions) -> None:
+        if not options.limb_inertia > 0.0:
+            raise PlantError(
+                f"{joint.name}.limb_inertia must be > 0 kg m^2, got {options.limb_inertia}"
+            )
+        self.joint = joint
+        self.options = options
+        m = joint.motor
+        d = joint.driver
+        link = joint.linkage
+        self._ankle = isinstance(link, AnkleGuideBar)
+        if isinstance(link, AnkleGuideBar):
+            self._g = (link.La, link.theta_3, link.slider_home, link.rest, 0.0)
+        elif isinstance(link, ToeLever):
+            self._g = (
+                link.lever_length,
+                link.lever_angle_at_zero,
+                link.anchor_distance,
+                link.rest,
+                link.anchor_height,
+            )
+        else:  # pragma: no cover - the description only has these two
+            raise PlantError(f"{joint.name}: unknown linkage {type(link).__name__}")
+        self._k = joint.spring_stiffness
+        self._tension_only = joint.tension_only
+        self._ratio = joint.lead / TWO_PI
+        self._kt = m.torque_constant
+        self._R = m.resistance
+        self._L = m.inductance
+        self._J = m.rotor_inertia
+        self._fc = m.friction_torque
+        self._b = m.viscous_friction
+        self._fwd_loss = 1.0 / joint.screw_efficiency_forward - 1.0
+        self._back_loss = 1.0 - joint.backward_efficiency
+        self._vbus = d.bus_voltage
+        self._vmax = d.max_voltage
+        self._vdiode = d.bus_voltage + 2.0 * d.diode_drop
+        self._ron2 = 2.0 * d.on_resistance
+        self._ksw = d.pwm_frequency * d.switching_time * d.bus_voltage
+        self._pq = d.quiescent_power
+        self._vd2 = 2.0 * d.diode_drop
+        self._I = options.limb_inertia
+        self._stop_lo = joint.angle_min - options.stop_margin
+        self._stop_hi = joint.angle_max + options.stop_margin
+        self._nut_lo = joint.nut_min
+        self._nut_hi = joint.nut_max
+        # end stop as a rotor-side spring: k_nut (lead / 2 pi)^2 [N m/rad], with damping
+        self._k_end = options.end_stop_stiffness * self._ratio**2
+        self._c_end = 2.0 * options.end_stop_damping_ratio * math.sqrt(self._k_end * self._J)
+        self._tau_th = m.thermal_time_constant
+        self._rth = m.thermal_resistance
+        self.substeps = 1
+        # state
+        self.motor_angle = 0.0  # [rad], true (no encoder offset)
+        self.motor_velocity = 0.0  # [rad/s]
+        self.current = 0.0  # winding current at the end of the last write [A]
+        self.joint_angle = options.locked_angle if options.locked else 0.0  # [rad]
+        self.joint_velocity = 0.0  # [rad/s]
+        self.winding_temperature = options.ambient_temperature  # [K]
+        # outputs of the last write
+        self.last_energy = ZERO_ENERGY
+        self.last_motor_voltage = 0.0  # mean winding voltage [V]
+        self.last_bus_current = 0.0  # mean battery current [A]
+        self.last_mean_current = 0.0  # mean winding current [A]
+        self.last_load_torque = 0.0  # mean load (wearer) torque on the joint [N m]
+        self.last_device_torque = 0.0  # mean device torque on the joint [N m]
+
+    # ---- set-up ---------------------------------------------------------------------------
+    def reset(self, joint_angle: float, motor_angle: float | None = None) -> None:
+        """Put the joint at rest at `joint_angle`; the motor where the spring is relaxed
+        (or at `motor_angle`)."""
+        if self.options.locked:
+            joint_angle = self.options.locked_angle
+        if motor_angle is None:
+            motor_angle = self.joint.motor_angle_for_nut(
+                self.joint.nut_for_zero_deflection(joint_angle)
+            )
+        self.joint_angle = joint_angle
+        self.motor_angle = motor_angle
+        self.joint_velocity = 0.0
+        self.motor_velocity = 0.0
+        self.current = 0.0
+
+    def frequency_bound(self, load_stiffness: float = 0.0) -> float:
+        """Upper bound of the plant's angular frequencies [rad/s] over the range of motion:
+        lambda_max(M^-1 K) <= trace(M^-1 K) = w_motor^2 + w_joint^2, with the spring (and the
+        engaged end stop) against the rotor, and spring + load + stops against the joint."""
+        joint = self.joint
+        k = self._k
+        w2_max = 0.0
+        for n in range(11):
+            theta = joint.angle_min + (joint.angle_max - joint.angle_min) * n / 10.0
+            nut = joint.nut_for_zero_deflection(theta)
+            _, dx_dth, dx_dnut = joint.linkage.partials(theta, nut)
+            km = k * (dx_dnut * self._ratio) ** 2 + self._k_end
+            kj = k * dx_dth * dx_dth + abs(load_stiffness) + self.options.stop_stiffness
+            w2 = km / self._J + (0.0 if self.options.locked else kj / self._I)
+            w2_max = max(w2_max, w2)
+        return math.sqrt(w2_max)
+
+    def choose_substeps(self, dt: float, load_stiffness: float = 0.0, omega_h: float = 0.5) -> int:
+        """Set `substeps` so that omega_max h <= omega_h (leapfrog is stable below 2; at 0.5
+        its phase error is about 1 %). Returns the count."""
+        self.substeps = max(1, math.ceil(self.frequency_bound(load_stiffness) * dt / omega_h))
+        return self.substeps
+
+    def spring_deflection(self) -> float:
+        """True spring deflection now [m]."""
+        return self.joint.linkage.partials(self.joint_angle, self._ratio * self.motor_angle)[0]
+
+    def spring_energy(self) -> float:
+        """Energy stored in the spring now [J]."""
+        x = self.spring_deflection()
+        if self._tension_only and x < 0.0:
+            return 0.0
+        return 0.5 * self._k * x * x
+
+    def device_torque(self) -> float:
+        """Device torque on the joint now [N m]."""
+        x, dx_dth, _ = self.joint.linkage.partials(self.joint_angle, self._ratio * self.motor_angle)
+        f = 0.0 if (self._tension_only and x < 0.0) else self._k * x
+        return -f * dx_dth
+
+    # ---- the step -------------------------------------------------------------------------
+    def step(self, current: float | None, dt: float, load: JointLoad = FREE_LIMB) -> None:
+        """Hold the current set-point (None = open circuit) for dt seconds."""
+        n = self.substeps
+        h = dt / n
+        hh = 0.5 * h
+        # constants into locals (attribute look-ups dominate CPython's cost here)
+        k = self._k
+        tension_only = self._tension_only
+        ratio = self._ratio
+        kt = self._kt
+        R = self._R
+        Lw = self._L
+        J = self._J
+        fc = self._fc
+        b = self._b
+        fwd_loss = self._fwd_loss
+        back_loss = self._back_loss
+        vmax = self._vmax
+        I = self._I
+        locked = self.options.locked
+        stop_lo = self._stop_lo
+        stop_hi = self._stop_hi
+        ks = self.options.stop_stiffness
+        bs = self.options.stop_damping
+        g0, g1, g2, g3, g4 = self._g
+        ankle = self._ankle
+        nut_lo = self._nut_lo
+        nut_hi = self._nut_hi
+        k_end = self._k_end
+        c_end = self._c_end
+        Kl, Bl, th_ref, w_ref, tau_ff = load
+        th_ref += hh * w_ref  # the reference moves on at its velocity over the write
+        dth_ref = h * w_ref
+        # bridge
+        enabled = current is not None
+        i_set = 0.0 if current is None else current
+
+        qm = self.motor_angle
+        wm = self.motor_velocity
+        qj = self.joint_angle
+        wj = self.joint_velocity
+        i_prev = self.current
+        i0 = i_prev
+        e_spring0 = self._energy(qj, qm)
+        ke0 = 0.5 * J * wm * wm
+
+        copper = em = fric = screw = work = vsum = isum = losses = tload = tdev = 0.0
+        for _ in range(n):
+            # current this substep: ideal loop inside the voltage limit
+            emf = kt * wm
+            if enabled:
+                lo = (-vmax - emf) / R
+                hi = (vmax - emf) / R
+                i = lo if i_set < lo else (hi if i_set > hi else i_set)
+            elif emf > self._vdiode:
+                i = -(emf - self._vdiode) / R
+            elif emf < -self._vdiode:
+                i = -(emf + self._vdiode) / R
+            else:
+                i = 0.0
+            # drift
+            qm_h = qm + hh * wm
+            qj_h = qj + hh * wj
+            nut = ratio * qm_h
+            if ankle:
+                L = g2 + nut
+                phi = qj_h + g1
+                c = math.cos(phi)
+                Lc = math.sqrt(g0 * g0 + L * L - 2.0 * g0 * L * c)
+                x = Lc - g3
+                dx_dth = g0 * L * math.sin(phi) / Lc
+                dx_dm = (L - g0 * c) / Lc * ratio
+            else:
+                beta = g1 + qj_h
+                cb = math.cos(beta)
+                sb = math.sin(beta)
+                a = g2 + nut
+                ddx = g0 * cb + a
+                ddy = g0 * sb - g4
+                ell = math.sqrt(ddx * ddx + ddy * ddy)
+                x = ell - g3
+                dx_dth = g0 * (-a * sb - g4 * cb) / ell
+                dx_dm = ddx / ell * ratio
+            F = 0.0 if (tension_only and x < 0.0) else k * x
+            q_m = -F * dx_dm  # spring torque on the rotor through an ideal screw
+            tau_dev = -F * dx_dth  # device torque on the joint
+            # ball-screw end stops (elastic on the rotor side, damped): rarely engaged
+            bm = b
+            q_end = 0.0
+            if nut < nut_lo:
+                q_end = k_end * (nut_lo - nut) / ratio
+                bm = b + c_end
+            elif nut > nut_hi:
+                q_end = k_end * (nut_hi - nut) / ratio
+                bm = b + c_end
+            # kick: rotor with viscous friction at the midpoint velocity, implicit Coulomb
+            A = J + hh * bm
+            B = J * wm + h * (kt * i + q_m + q_end - 0.5 * bm * wm)
+            s = 1.0 if B > 0.0 else -1.0
+            cap_screw = (back_loss if s * q_m > 0.0 else fwd_loss) * abs(q_m)
+            cap = fc + cap_screw
+            if abs(B) <= h * cap:
+                wm1 = 0.0
+                f_applied = B / h
+            else:
+                wm1 = (B - h * cap * s) / A
+                f_applied = cap * s
+            wm_avg = 0.5 * (wm + wm1)
+            if cap > 0.0:
+                screw_part = f_applied * cap_screw / cap
+                screw += h * screw_part * wm_avg
+                fric += h * (f_applied - screw_part) * wm_avg
+            fric += h * bm * wm_avg * wm_avg
+            em += h * kt * i * wm_avg
+            # kick: joint
+            if locked:
+                wj1 = 0.0
+                wj_avg = 0.0
+                tau_l = 0.0
+            else:
+                tau_static = tau_ff + Kl * (th_ref - qj_h) + Bl * w_ref
+                th_ref += dth_ref
+                damp = Bl
+                if qj_h < stop_lo:
+                    tau_static += ks * (stop_lo - qj_h)
+                    damp += bs
+                elif qj_h > stop_hi:
+                    tau_static += ks * (stop_hi - qj_h)
+                    damp += bs
+                wj1 = (I * wj + h * (tau_dev + tau_static - 0.5 * damp * wj)) / (I + hh * damp)
+                wj_avg = 0.5 * (wj + wj1)
+                tau_l = tau_static - damp * wj_avg
+            work += h * tau_dev * wj_avg
+            tload += tau_l
+            tdev += tau_dev
+            # drift
+            qm = qm_h + hh * wm1
+            qj = qj_h + hh * wj1
+            wm = wm1
+            wj = wj1
+            # electrical books of this substep
+            copper += h * R * i * i
+            vsum += h * (R * i + kt * wm_avg)
+            isum += h * i
+            ai = abs(i)
+            if enabled:
+                losses += h * (self._ron2 * i * i + self._ksw * ai + self._pq)
+            else:
+                losses += h * self._vd2 * ai
+            i_prev = i
+
+        self.motor_angle = qm
+        self.motor_velocity = wm
+        self.joint_angle = qj
+        self.joint_velocity = wj
+        self.current = i_prev
+        d_ind = 0.5 * Lw * (i_prev * i_prev - i0 * i0)
+        d_spring = self._energy(qj, qm) - e_spring0
+        d_rotor = 0.5 * J * wm * wm - ke0
+        battery = losses + copper + em + d_ind
+        self.last_energy = EnergyTerms(
+            battery, losses, copper, fric, screw, work, d_spring, d_rotor, d_ind
+        )
+        self.last_motor_voltage = (vsum + Lw * (i_prev - i0)) / dt
+        self.last_bus_current = battery / (self._vbus * dt)
+        self.last_mean_current = isum / dt
+        self.last_load_torque = tload / n
+        self.last_device_torque = tdev / n
+        # one-node winding temperature, exact for constant copper loss over dt
+        t_inf = self.options.ambient_temperature + self._rth * copper / dt
+        self.winding_temperature = t_inf + (self.winding_temperature - t_inf) * math.exp(
+            -dt / self._tau_th
+        )
+
+    def _energy(self, qj: float, qm: float) -> float:
+        """Elastic energy: the spring plus the ball-screw end stop if it is engaged."""
+        nut = self._ratio * qm
+        x = self.joint.linkage.partials(qj, nut)[0]
+        e = 0.0 if (self._tension_only and x < 0.0) else 0.5 * self._k * x * x
+        if nut < self._nut_lo:
+            e += 0.5 * self.options.end_stop_stiffness * (self._nut_lo - nut) ** 2
+        elif nut > self._nut_hi:
+            e += 0.5 * self.options.end_stop_stiffness * (nut - self._nut_hi) ** 2
+        return e
