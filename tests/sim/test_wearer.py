@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from exo_pantoe_control.gait_phase.events import PHASE_AFTER, Event, Phase
 from exo_pantoe_sim.gait_data import TOE_OFF, load_template
@@ -252,3 +254,40 @@ def test_from_mapping_accepts_flat_schedule() -> None:
     assert p.body_mass == 80.0
     assert p.speed_at(5.0) == pytest.approx(1.15)
     assert p.speed_at(50.0) == 1.3
+
+
+def test_cadence_overrides_the_speed_relation() -> None:
+    w = Wearer(WearerParams(cadence=100.0, stride_cv=0.0), seed=0)
+    assert w.stride_duration(0) == pytest.approx(1.2)
+    with pytest.raises(WearerParameterError, match="cadence"):
+        WearerParams(cadence=30.0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    body_mass=st.floats(30.0, 200.0),
+    speed=st.floats(0.4, 2.0),
+    change=st.floats(0.7, 1.3),
+    stride_cv=st.floats(0.0, 0.1),
+    seed=st.integers(0, 2**31),
+)
+def test_events_stay_ordered_for_any_valid_walker(body_mass, speed, change, stride_cv, seed):
+    end_speed = min(2.0, max(0.4, speed * change))  # a +-30 % schedule within 8 s
+    params = WearerParams(
+        body_mass=body_mass,
+        speed=speed,
+        stride_cv=stride_cv,
+        speed_schedule=((0.0, speed), (8.0, end_speed)),
+    )
+    w = Wearer(params, seed=seed)
+    prev_to = -math.inf
+    for k in range(8):
+        times = list(w.event_times(k).values())
+        assert times == sorted(times) and len(set(times)) == 5
+        assert times[0] > prev_to  # swing between strides
+        prev_to = times[-1]
+        stance = (times[-1] - times[0]) / w.stride_duration(k)
+        assert stance == pytest.approx(stance_fraction(w.stride_speed(k)), abs=1e-6)
+        s = w.state(times[2])
+        assert s.event == Event.MS and s.phase == Phase.TERMINAL_STANCE
+        assert -16.0 < math.degrees(s.ankle_angle) < 27.0

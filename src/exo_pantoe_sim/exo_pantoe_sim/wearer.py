@@ -9,8 +9,11 @@ v_k the scheduled speed at t0_k, z_k ~ N(0, 1) clipped to +-3 (seeded). Within a
 stride phase u runs 0 -> 1 along a cubic Hermite in time whose end rates are 2 / (T_{k-1} + T_k)
 and 2 / (T_k + T_{k+1}), so the phase rate (hence joint velocity) is continuous across heel
 strikes even when the stride time changes. A smooth warp p = u + c_k g(u), with g(0) = g(1) = 0
-and g'(0) = g'(1) = 0, moves the template's toe-off (63.2 %) to the stance fraction of v_k; the
-template phase p indexes the tables of gait_data.GaitTemplate.
+and g'(0) = g'(1) = 0, moves the template's toe-off (63.2 %) to the stance fraction of v_k
+(exactly, in stride time); the template phase p indexes the tables of gait_data.GaitTemplate.
+Stride-to-stride amplitude
+variability: the stride's moment demand and its GRF gain sigma are scaled by
+(1 + amplitude_cv z'_k), z'_k from a second seeded stream (so it does not change the timing).
 
 Joint coupling (DESIGN.md): the wearer is an impedance around the intended trajectory plus the
 limb's inertia, tau_wearer = I acc_int + K (theta_int - theta) + B (omega_int - omega). A plant
@@ -55,6 +58,7 @@ STANCE_RANGE = (0.60, 0.66)  # ... clipped here (also keeps the phase warp monot
 GRF_DEVIATION_EXPONENT = 2.0  # GRF peaks/valley depart from 1 BW ~ speed^2
 MOMENT_EXPONENT = 0.3  # ankle moment amplitude ~ speed^0.3
 STRIDE_Z_CLIP = 3.0
+WARP_LIMIT = 0.15  # |c| < 1 / max|g'| = 1 / (2 pi) keeps the phase warp monotonic
 
 # --- Anthropometry (Winter, Biomechanics and Motor Control of Human Movement, Table 4.1) -------
 FOOT_MASS_FRACTION = 0.0145  # foot mass / body mass
@@ -68,11 +72,13 @@ RANGES: dict[str, tuple[float, float]] = {
     "body_mass": (30.0, 200.0),
     "speed": (0.4, 2.0),
     "stride_cv": (0.0, 0.1),
+    "amplitude_cv": (0.0, 0.2),
     "ankle_stiffness": (0.0, 5000.0),
     "ankle_damping": (0.0, 100.0),
     "toe_stiffness": (0.0, 1000.0),
     "toe_damping": (0.0, 20.0),
 }
+CADENCE_RANGE = (60.0, 160.0)  # steps/min, or 0 = from the speed relation
 
 
 def nominal_stride_time(speed: float) -> float:
@@ -95,12 +101,19 @@ class WearerParams:
     at 75 kg and above the 170-290 N m/rad of Sup et al. 2009's stance impedances ("stiff by
     default"); B = 3 N m s/rad (damping ratio ~0.7 with the foot inertia). Toe K = 20 N m/rad,
     B = 0.1 N m s/rad: no published toe impedance exists; chosen soft, damping ratio ~0.7.
+    stride_cv: coefficient of variation of the stride time; amplitude_cv: of the stride's moment
+    demand and vertical-GRF gain (both seeded). speed_schedule: (time s, speed m/s) breakpoints,
+    piecewise-linear, held before the first and after the last; empty = constant `speed`.
+    cadence: steps/min at `speed` (0 = from the speed relation: 104.5 at 1.1 m/s); under a
+    schedule the stride frequency still scales as speed^0.5 from there.
     """
 
     body_mass: float = 75.0
     speed: float = 1.1
     speed_schedule: tuple[tuple[float, float], ...] = ()
+    cadence: float = 0.0
     stride_cv: float = 0.02
+    amplitude_cv: float = 0.03
     ankle_stiffness: float = 400.0
     ankle_damping: float = 3.0
     toe_stiffness: float = 20.0
@@ -118,6 +131,13 @@ class WearerParams:
                 raise WearerParameterError(f"{name} must be in [{lo}, {hi}], got {value!r}")
         if not isinstance(self.free_limb, bool):
             raise WearerParameterError(f"free_limb must be a bool, got {self.free_limb!r}")
+        if isinstance(self.cadence, bool) or not isinstance(self.cadence, int | float):
+            raise WearerParameterError(f"cadence must be a number, got {self.cadence!r}")
+        if not (self.cadence == 0.0 or CADENCE_RANGE[0] <= self.cadence <= CADENCE_RANGE[1]):
+            raise WearerParameterError(
+                f"cadence must be 0 (from speed) or in [{CADENCE_RANGE[0]}, {CADENCE_RANGE[1]}] "
+                f"steps/min, got {self.cadence!r}"
+            )
         lo, hi = RANGES["speed"]
         last_t = -math.inf
         for i, point in enumerate(self.speed_schedule):
@@ -154,6 +174,12 @@ class WearerParams:
         toe_mass = TOE_MASS_FRACTION_OF_FOOT * foot_mass
         return toe_mass * TOE_SEGMENT_LENGTH**2 / 3.0
 
+    def nominal_stride_time(self, speed: float) -> float:
+        """Stride time [s] before variability at a speed, honouring `cadence` if set."""
+        if self.cadence == 0.0:
+            return nominal_stride_time(speed)
+        return 120.0 / self.cadence * (self.speed / speed) ** CADENCE_EXPONENT
+
     def speed_at(self, t: float) -> float:
         """Scheduled speed at time t: piecewise-linear, held outside the breakpoints."""
         sched = self.speed_schedule
@@ -163,7 +189,7 @@ class WearerParams:
             return sched[0][1]
         if t >= sched[-1][0]:
             return sched[-1][1]
-        i = bisect.bisect_right([p[0] for p in sched], t)
+        i = bisect.bisect_right(sched, t, key=lambda point: point[0])
         (t0, v0), (t1, v1) = sched[i - 1], sched[i]
         return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
 
@@ -306,7 +332,9 @@ class Wearer:
         self.params = params
         self.seed = seed
         self.template = template if template is not None else load_template()
-        self._rng = random.Random(seed)
+        self._rng = random.Random(seed)  # stride times
+        # A separate stream for the amplitudes: changing amplitude_cv keeps the stride times.
+        self._rng_amplitude = random.Random(f"{seed}/amplitude")
         self._weight = params.body_mass * GRAVITY
         self._starts: list[float] = [0.0]
         self._durations: list[float] = [self._draw_duration(0.0)]
@@ -323,7 +351,8 @@ class Wearer:
     # --- stride schedule (generated in order, so independent of the query pattern) ----------
     def _draw_duration(self, start: float) -> float:
         z = max(-STRIDE_Z_CLIP, min(STRIDE_Z_CLIP, self._rng.gauss(0.0, 1.0)))
-        return nominal_stride_time(self.params.speed_at(start)) * (1.0 + self.params.stride_cv * z)
+        nominal = self.params.nominal_stride_time(self.params.speed_at(start))
+        return nominal * (1.0 + self.params.stride_cv * z)
 
     def _stride(self, k: int) -> _Stride:
         while len(self._strides) <= k:
@@ -342,8 +371,13 @@ class Wearer:
         slope1 = 2.0 * duration / (duration + following)
         speed = self.params.speed_at(start)
         stance = stance_fraction(speed)
-        warp = (TOE_OFF - stance) / _warp_g(stance)[0]
+        # Warp so that toe-off falls at `stance` of the stride's *time* (through the Hermite).
+        u_stance = _hermite(stance, slope0, slope1)[0]
+        warp = (TOE_OFF - u_stance) / _warp_g(u_stance)[0]
+        warp = max(-WARP_LIMIT, min(WARP_LIMIT, warp))
         ratio = speed / REFERENCE_SPEED
+        z = max(-STRIDE_Z_CLIP, min(STRIDE_Z_CLIP, self._rng_amplitude.gauss(0.0, 1.0)))
+        vigour = 1.0 + self.params.amplitude_cv * z
         events = []
         for p_event in self._template_events:
             u_event = _solve_monotone(
@@ -361,8 +395,8 @@ class Wearer:
                 slope0=slope0,
                 slope1=slope1,
                 warp=warp,
-                grf_gain=ratio**GRF_DEVIATION_EXPONENT,
-                moment_gain=self.params.body_mass * ratio**MOMENT_EXPONENT,
+                grf_gain=vigour * ratio**GRF_DEVIATION_EXPONENT,
+                moment_gain=vigour * self.params.body_mass * ratio**MOMENT_EXPONENT,
                 events=tuple(events),
             )
         )
@@ -374,6 +408,10 @@ class Wearer:
     def stride_duration(self, stride: int) -> float:
         """Duration of a stride [s]."""
         return self._stride(stride).duration
+
+    def stride_speed(self, stride: int) -> float:
+        """Scheduled speed at the stride's heel strike [m/s] (sets its timing and amplitudes)."""
+        return self._stride(stride).speed
 
     def event_times(self, stride: int) -> dict[Event, float]:
         """Exact times of the stride's HS, FF, MS, HO, TO [s] (for detector benchmarks)."""
