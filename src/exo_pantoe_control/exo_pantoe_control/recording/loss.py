@@ -162,3 +162,25 @@ def write_report(bag_dir: Path, report: dict[str, Any]) -> Path:
     path = bag_dir / LOSS_FILE
     write_yaml_atomic(path, report)
     return path
+
+
+def loss_from_counters(seq: Any, tick: Any | None) -> TopicLoss:
+    """The same counters from whole arrays (bulk-decoded `seq` and `tick`), in file order."""
+    import numpy as np
+
+    seq = np.asarray(seq, dtype=np.int64)
+    t = TopicLoss(has_seq=True, has_tick=tick is not None, received=int(seq.size))
+    if seq.size:
+        running = np.maximum.accumulate(seq)
+        t.first_seq, t.last_seq = int(seq[0]), int(running[-1])
+        step = seq[1:] - running[:-1]
+        t.lost = int(np.sum(step[step > 1] - 1))
+        t.out_of_order = int(np.sum(step <= 0))
+    if tick is not None and np.asarray(tick).size:
+        tk = np.asarray(tick, dtype=np.int64)
+        run = np.maximum.accumulate(tk)
+        jump = tk[1:] - run[:-1]
+        t.tick_gaps = int(np.sum(jump > 1))
+        t.ticks_skipped = int(np.sum(jump[jump > 1] - 1))
+        t.last_tick = int(run[-1])
+    return t

@@ -286,3 +286,14 @@ def iter_messages(
     for off, length in contents.loose_messages:
         cid, _seq, log, pub = _MSG.unpack_from(buf, off + 9)
         yield cid, log, pub, bytes(buf[off + 31 : off + length])
+
+
+def chunk_end(buf: bytes | mmap.mmap, off: int) -> int:
+    """File offset just past the Chunk record at `off` and the MessageIndex records after it."""
+    _op, length = _REC.unpack_from(buf, off)
+    end = off + 9 + length
+    for op, body, n in records(buf, end, len(buf)):
+        if op != OP_MESSAGE_INDEX:
+            break
+        end = body + n
+    return end

@@ -77,6 +77,7 @@ class BagWriter:
         path: str | os.PathLike[str],
         topics: Mapping[str, str] | None = None,
         metadata: Mapping[str, Any] | None = None,
+        *,
         compression: str = "zstd",
         chunk_size: int = 1024 * 1024,
         definitions: Callable[[str], str] = message_definition,
@@ -170,8 +171,7 @@ class BagWriter:
         self.loss.observe(topic, data)
         if self.start_ns is None or log_time_ns < self.start_ns:
             self.start_ns = log_time_ns
-        if log_time_ns > self.end_ns:
-            self.end_ns = log_time_ns
+        self.end_ns = max(self.end_ns, log_time_ns)
 
     # -- end ------------------------------------------------------------------------------
     def close(self) -> dict[str, Any]:

@@ -1,0 +1,160 @@
+"""The `recorder` lifecycle node: raw subscriptions -> RecordingPipeline -> BagWriter.
+
+configure: validate parameters, create the bag directory (metadata.yaml with zero counts).
+activate: subscribe (raw, RECORDER_QOS) to every matching topic now and as they appear.
+deactivate: unsubscribe and flush. cleanup / shutdown / SIGINT / SIGTERM: finalise the bag
+(summary, metadata.yaml with true counts, loss.yaml) and log the loss per topic.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from typing import Any
+
+from rclpy.lifecycle import Node, State, TransitionCallbackReturn
+from rclpy.qos import DurabilityPolicy, QoSProfile
+
+from exo_pantoe_control.common import node_main
+from exo_pantoe_control.common import params as cparams
+from exo_pantoe_control.common.errors import ParameterError
+from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS
+from exo_pantoe_control.common.qos import RECORDER_QOS
+from exo_pantoe_control.common.topics import RECORDER
+
+from .errors import BagError
+from .params import SPECS, RecorderParams, wanted
+from .pipeline import RecordingPipeline
+from .schema import message_definition
+from .writer import BagWriter
+
+
+def _message_class(type_name: str) -> Any:
+    pkg, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+class RecorderNode(Node):
+    def __init__(self) -> None:
+        super().__init__(RECORDER)
+        cparams.declare(self, SPECS)
+        cparams.install_validation(self, SPECS, is_configured=lambda: self._pipeline is not None)
+        self._params: RecorderParams | None = None
+        self._pipeline: RecordingPipeline | None = None
+        self._subs: dict[str, Any] = {}
+        self._skipped: set[str] = set()
+        self._timer: Any = None
+
+    # -- lifecycle ------------------------------------------------------------------------
+    def on_configure(self, state: State) -> TransitionCallbackReturn:
+        values = cparams.values(self, SPECS)
+        try:
+            p = RecorderParams.from_mapping(values)
+            provenance = dict(p.provenance)
+            parameters = provenance.setdefault("parameters", {})
+            if isinstance(parameters, dict):
+                parameters[RECORDER] = {k: v for k, v in values.items() if k != "provenance"}
+            provenance.setdefault("clock", p.clock)
+            writer = BagWriter(
+                p.bag_dir, {}, provenance, compression=p.compression, chunk_size=p.chunk_size
+            )
+        except (ParameterError, BagError, OSError) as exc:
+            self.get_logger().error(f"configure refused: {exc}")
+            return FAILURE
+        self._params = p
+        self._pipeline = RecordingPipeline(writer, p.log_time)
+        self._pipeline.start()
+        self.get_logger().info(f"bag {p.bag_dir} ({p.compression}, chunks {p.chunk_size} B)")
+        return SUCCESS
+
+    def on_activate(self, state: State) -> TransitionCallbackReturn:
+        assert self._params is not None
+        self._discover()
+        self._timer = self.create_timer(self._params.discovery_period, self._discover)
+        return super().on_activate(state)
+
+    def on_deactivate(self, state: State) -> TransitionCallbackReturn:
+        self._unsubscribe()
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: State) -> TransitionCallbackReturn:
+        self._unsubscribe()
+        self.finalize()
+        return SUCCESS
+
+    def on_shutdown(self, state: State) -> TransitionCallbackReturn:
+        self.finalize()
+        return SUCCESS
+
+    def on_error(self, state: State) -> TransitionCallbackReturn:
+        self.finalize()
+        return SUCCESS
+
+    # -- topics ---------------------------------------------------------------------------
+    def _discover(self) -> None:
+        assert self._params is not None and self._pipeline is not None
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._subs or topic in self._skipped or not wanted(topic, self._params.topics):
+                continue
+            if len(types) != 1:
+                self.get_logger().warning(f"{topic}: several types {types}; not recorded")
+                self._skipped.add(topic)
+                continue
+            try:
+                cls = _message_class(types[0])
+                definition = message_definition(types[0])
+                self._pipeline.add_topic(topic, types[0], definition)
+            except (ImportError, AttributeError, ValueError, BagError) as exc:
+                self.get_logger().warning(f"{topic}: cannot record {types[0]}: {exc}")
+                self._skipped.add(topic)
+                continue
+            self._subs[topic] = self.create_subscription(
+                cls, topic, self._pipeline.callback(topic), self._qos_for(topic), raw=True
+            )
+            self.get_logger().info(f"recording {topic} [{types[0]}]")
+
+    def _qos_for(self, topic: str) -> QoSProfile:
+        """RECORDER_QOS; transient-local when every publisher is latched (e.g. /exo/estop)."""
+        pubs = self.get_publishers_info_by_topic(topic)
+        if pubs and all(
+            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in pubs
+        ):
+            return QoSProfile(
+                history=RECORDER_QOS.history,
+                depth=RECORDER_QOS.depth,
+                reliability=RECORDER_QOS.reliability,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL,
+            )
+        return RECORDER_QOS
+
+    def _unsubscribe(self) -> None:
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+        for sub in self._subs.values():
+            self.destroy_subscription(sub)
+        self._subs.clear()
+        self._skipped.clear()
+
+    # -- end ------------------------------------------------------------------------------
+    def finalize(self) -> None:
+        """Close the bag (idempotent): drain, summary, metadata.yaml, loss.yaml, log the loss."""
+        pipeline, self._pipeline = self._pipeline, None
+        if pipeline is None:
+            return
+        t0 = time.monotonic()
+        pipeline.stop()
+        report = pipeline.writer.close()
+        log = self.get_logger()
+        log.info(
+            f"bag {pipeline.writer.path} closed in {time.monotonic() - t0:.2f} s: "
+            f"{sum(pipeline.writer.counts().values())} messages, lost {report['lost_total']}"
+        )
+        for line in pipeline.writer.loss.summary_lines():
+            log.info(line)
+        if pipeline.error is not None:
+            log.error(f"the bag writer failed: {pipeline.error!r}")
+
+
+def main() -> None:
+    node_main.run(RecorderNode)

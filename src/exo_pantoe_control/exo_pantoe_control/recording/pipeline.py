@@ -1,0 +1,101 @@
+"""The recorder's write path, apart from rclpy: callbacks append, one thread writes.
+
+A DDS callback must return at once (6 topics at 1 kHz from Python), so it only appends the raw
+bytes and the receive time to a deque (atomic under the GIL); a writer thread drains the deque
+into the BagWriter in batches. The log time of each message is its header stamp (the HAL clock
+of the sample; sim time in lockstep), so two identical lockstep runs give identical log times;
+a message with no stamp (std_msgs/Bool on /exo/estop) gets the newest stamp seen on any topic.
+`log_time="receive"` uses the receive time instead (what rosbag2 does).
+"""
+
+from __future__ import annotations
+
+import collections
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from .loss import header_stamp_ns
+from .schema import first_fields
+from .writer import BagWriter
+
+STAMPED_FIRST_FIELDS = ("std_msgs/Header", "Header", "builtin_interfaces/Time")
+
+
+class RecordingPipeline:
+    def __init__(self, writer: BagWriter, log_time: str = "header", idle_sleep: float = 0.002):
+        self.writer = writer
+        self._use_header = log_time == "header"
+        self._queue: collections.deque[tuple[str, bytes, int]] = collections.deque()
+        self._lock = threading.Lock()  # BagWriter is not thread-safe: topics vs messages
+        self._stamped: dict[str, bool] = {}
+        self._last_stamp = 0
+        self._idle = idle_sleep
+        self._running = False
+        self._thread: threading.Thread | None = None
+        self.error: BaseException | None = None
+        self.max_queue = 0
+
+    def add_topic(self, topic: str, type_name: str, definition: str) -> None:
+        fields = first_fields(definition)
+        with self._lock:
+            self.writer.add_topic(topic, type_name)
+            self._stamped[topic] = bool(fields) and fields[0][0] in STAMPED_FIRST_FIELDS
+
+    def callback(self, topic: str) -> Callable[[Any], None]:
+        queue = self._queue
+
+        def on_message(data: Any) -> None:
+            queue.append((topic, data, time.time_ns()))
+
+        return on_message
+
+    def start(self) -> None:
+        if self._thread is not None:
+            return
+        self._running = True
+        self._thread = threading.Thread(target=self._run, name="bag-writer", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """Drain everything queued, then stop the thread."""
+        self._running = False
+        if self._thread is not None:
+            self._thread.join()
+            self._thread = None
+        while self._drain():
+            pass
+
+    def queued(self) -> int:
+        return len(self._queue)
+
+    def _run(self) -> None:
+        try:
+            while self._running:
+                if not self._drain():
+                    time.sleep(self._idle)
+        except BaseException as exc:
+            self.error = exc  # surfaced by the node (logged, then the bag is closed)
+            raise
+
+    def _drain(self) -> int:
+        queue = self._queue
+        n = 0
+        self.max_queue = max(self.max_queue, len(queue))
+        with self._lock:  # in batches, so that a new topic is not kept waiting behind a burst
+            while queue and n < 2000:
+                topic, data, recv = queue.popleft()
+                self._write(topic, bytes(data), recv)
+                n += 1
+        return n
+
+    def _write(self, topic: str, data: bytes, recv: int) -> None:
+        if not self._use_header:
+            log = recv
+        elif self._stamped.get(topic) and len(data) >= 12:
+            log = header_stamp_ns(data)
+            self._last_stamp = max(self._last_stamp, log)
+        else:
+            log = self._last_stamp
+        self.writer.write(topic, data, log, recv)
