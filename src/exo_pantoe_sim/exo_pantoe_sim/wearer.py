@@ -11,9 +11,8 @@ and 2 / (T_k + T_{k+1}), so the phase rate (hence joint velocity) is continuous 
 strikes even when the stride time changes. A smooth warp p = u + c_k g(u), with g(0) = g(1) = 0
 and g'(0) = g'(1) = 0, moves the template's toe-off (63.2 %) to the stance fraction of v_k
 (exactly, in stride time); the template phase p indexes the tables of gait_data.GaitTemplate.
-Stride-to-stride amplitude
-variability: the stride's moment demand and its GRF gain sigma are scaled by
-(1 + amplitude_cv z'_k), z'_k from a second seeded stream (so it does not change the timing).
+Stride-to-stride amplitude variability: the stride's moment demand and its GRF gain sigma are
+scaled by (1 + amplitude_cv z'_k), z'_k from a second seeded stream (it leaves the timing alone).
 
 Joint coupling (DESIGN.md): the wearer is an impedance around the intended trajectory plus the
 limb's inertia, tau_wearer = I acc_int + K (theta_int - theta) + B (omega_int - omega). A plant
@@ -55,7 +54,11 @@ EVENT_ORDER = (Event.HS, Event.FF, Event.MS, Event.HO, Event.TO)
 CADENCE_EXPONENT = 0.5  # stride frequency ~ speed^0.5 (stride length and cadence share the rise)
 STANCE_SLOPE_PER_MPS = -0.04  # stance fraction falls 4 % of the cycle per m/s ...
 STANCE_RANGE = (0.60, 0.66)  # ... clipped here (also keeps the phase warp monotonic)
-GRF_DEVIATION_EXPONENT = 2.0  # GRF peaks/valley depart from 1 BW ~ speed^2
+GRF_DEVIATION_EXPONENT = 2.0  # GRF peaks/valley depart from 1 BW ~ speed^2 ...
+# ... with the gain sigma clipped so that G0 -> G stays monotonic on 0..1.2 BW (below ~0.72 m/s
+# the shape stops flattening, above ~1.68 m/s the peaks stop growing).
+GRF_GAIN_RANGE = (0.35, 1.9)
+IMPULSE_SAMPLES = 400  # samples per stride for the vertical-impulse normalisation
 MOMENT_EXPONENT = 0.3  # ankle moment amplitude ~ speed^0.3
 STRIDE_Z_CLIP = 3.0
 WARP_LIMIT = 0.15  # |c| < 1 / max|g'| = 1 / (2 pi) keeps the phase warp monotonic
@@ -280,6 +283,7 @@ class _Stride:
     slope1: float
     warp: float  # c of p = u + c g(u)
     grf_gain: float  # sigma of G = G0 (1 + (sigma - 1)(G0 - 1))
+    grf_scale: float  # N per unit G: body weight x vertical-impulse normalisation
     moment_gain: float  # N m/kg -> N m, includes body mass
     events: tuple[float, ...]  # exact times of HS, FF, MS, HO, TO
 
@@ -347,6 +351,8 @@ class Wearer:
         self._stiffness = {"ankle": params.ankle_stiffness, "toe": params.toe_stiffness}
         self._damping = {"ankle": params.ankle_damping, "toe": params.toe_damping}
         self._inertia = {j: params.limb_inertia(j) for j in JOINT_NAMES}
+        grf = self.template.vertical_grf
+        self._grf_reference_mean = sum(grf[:-1]) / (len(grf) - 1)
 
     # --- stride schedule (generated in order, so independent of the query pattern) ----------
     def _draw_duration(self, start: float) -> float:
@@ -378,6 +384,9 @@ class Wearer:
         ratio = speed / REFERENCE_SPEED
         z = max(-STRIDE_Z_CLIP, min(STRIDE_Z_CLIP, self._rng_amplitude.gauss(0.0, 1.0)))
         vigour = 1.0 + self.params.amplitude_cv * z
+        sigma = vigour * ratio**GRF_DEVIATION_EXPONENT
+        sigma = min(max(sigma, GRF_GAIN_RANGE[0]), GRF_GAIN_RANGE[1])
+        impulse_mean = self._grf_time_mean(slope0, slope1, warp, sigma)
         events = []
         for p_event in self._template_events:
             u_event = _solve_monotone(
@@ -395,11 +404,30 @@ class Wearer:
                 slope0=slope0,
                 slope1=slope1,
                 warp=warp,
-                grf_gain=vigour * ratio**GRF_DEVIATION_EXPONENT,
+                grf_gain=sigma,
+                grf_scale=self._weight * self._grf_reference_mean / impulse_mean,
                 moment_gain=vigour * self.params.body_mass * ratio**MOMENT_EXPONENT,
                 events=tuple(events),
             )
         )
+
+    def _grf_time_mean(self, slope0: float, slope1: float, warp: float, sigma: float) -> float:
+        """Time-mean over a stride of the speed-shaped GRF (in BW), by the midpoint rule.
+
+        Each stride's GRF is scaled so that this mean equals the template's (S1 at its own
+        speed): the vertical impulse per stride is then body weight x stride time x S1's
+        1.024 (both feet), whatever the speed and stance fraction; only the shape changes.
+        """
+        grf = self.template.vertical_grf
+        n = self.template.size
+        total = 0.0
+        for k in range(IMPULSE_SAMPLES):
+            u = _hermite((k + 0.5) / IMPULSE_SAMPLES, slope0, slope1)[0]
+            x = (u + warp * _warp_g(u)[0]) * n
+            i = min(max(int(x), 0), n - 1)
+            g0 = grf[i] + (x - i) * (grf[i + 1] - grf[i])
+            total += g0 * (1.0 + (sigma - 1.0) * (g0 - 1.0))
+        return total / IMPULSE_SAMPLES
 
     def stride_start(self, stride: int) -> float:
         """Time of the heel strike opening a stride [s]."""
@@ -478,7 +506,7 @@ class Wearer:
         toe_v, toe_d, toe_dd = tpl.toe
         t0, t1, t2 = herm(toe_v, toe_d), herm(toe_d, toe_dd), lerp(toe_dd)
         g0 = lerp(tpl.vertical_grf)
-        grf = g0 * (1.0 + (st.grf_gain - 1.0) * (g0 - 1.0)) * self._weight
+        grf = g0 * (1.0 + (st.grf_gain - 1.0) * (g0 - 1.0)) * st.grf_scale
         grf = max(grf, 0.0)
         cop, heel, fore, toe = contact_split(p, tpl.foot_flat, tpl.heel_off, tpl.toe_off)
 
