@@ -29,7 +29,7 @@ from .errors import ControllerParameterError
 from .force_loop import ForceLoop, Transmission
 from .law import TRANSPARENT, Blender, ImpedanceSet, clamp, holding_set
 from .params import PHASE_KEYS, ControllerParams
-from .toe import ToeMode, ToeSchedule
+from .toe import HOLDING_MODES, ToeMode, ToeSchedule
 
 
 def transmission_for(joint: JointDescription) -> Transmission:
@@ -200,12 +200,19 @@ class SeaImpedanceController:
 
         mode = ToeMode.NEUTRAL
         if self._toe is not None:
-            mode = self._toe.update(active_phase, sample.joint_angle, sample.motor_angle, cycle)
+            mode = self._toe.update(
+                active_phase,
+                sample.joint_angle,
+                sample.motor_angle,
+                cycle,
+                sample.spring_force,
+                time,
+            )
         target = TRANSPARENT if transparent else self._sets[phase]
 
         hold_current: float | None = None
         hold_p = hold_d = 0.0
-        if mode == ToeMode.HOLD and self._toe is not None:
+        if mode in HOLDING_MODES and self._toe is not None:
             # The held nut: the torque is whatever Spring 2 stores; later blends start from it.
             desired = sample.joint_torque
             self._blender.reset(holding_set(desired))
@@ -213,7 +220,7 @@ class SeaImpedanceController:
                 self._toe.hold_motor_angle, sample.motor_angle, sample.motor_velocity
             )
             hold_current = hold_p + hold_d
-        elif self._prev_mode == ToeMode.HOLD:
+        elif self._prev_mode in HOLDING_MODES:
             self._blender.restart_from(holding_set(sample.joint_torque), target, time)
         else:
             self._blender.retarget(target, time)
@@ -233,7 +240,9 @@ class SeaImpedanceController:
         ff = terms.feedforward_current
         if hold_current is not None:
             self._loop.reset()
-            limit = min(self._loop.gains.current_limit, sample.current_limit)
+            limit = min(
+                self._loop.gains.current_limit, sample.current_limit, self._hold.current_limit
+            )
             ff = self._loop.feedforward(sample.spring_force, sample.motor_velocity)
             current, saturated = clamp(ff + hold_current, -limit, limit)
         state = ControllerStateData(

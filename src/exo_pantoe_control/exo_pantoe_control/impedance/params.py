@@ -48,11 +48,11 @@ ANKLE_TABLE: dict[str, tuple[float, float, float, float]] = {
     "swing": (0.1, 0.005, 0.0, 0.0),
 }
 TOE_TABLE: dict[str, tuple[float, float, float, float]] = {
-    "loading": (0.0, 0.0, 0.0, -0.005),
-    "mid_stance": (0.0, 0.0, 0.0, -0.005),
-    "terminal_stance": (0.0, 0.0, 0.0, -0.005),
-    "push_off": (0.3, 0.002, 0.0, -0.05),
-    "swing": (0.02, 0.0005, 0.0, -0.005),
+    "loading": (0.0, 0.0, 0.0, -0.001),
+    "mid_stance": (0.0, 0.0, 0.0, -0.001),
+    "terminal_stance": (0.0, 0.0, 0.0, -0.001),
+    "push_off": (0.0, 0.0, 0.0, -0.02),
+    "swing": (0.0, 0.0, 0.0, -0.001),
 }
 
 # Joint-specific defaults of the scalar parameters: (ankle, toe).
@@ -184,7 +184,7 @@ def specs(joint: str) -> list[ParamSpec]:
     if joint == "toe":
         out += [
             ParamSpec(
-                "toe.trigger", "angle_peak", "push-off trigger inside HO->TO", choices=TRIGGERS
+                "toe.trigger", "cycle_percent", "push-off trigger inside HO->TO", choices=TRIGGERS
             ),
             ParamSpec(
                 "toe.cycle_percent", 58.0, "cycle_percent trigger point [%]", min=0.0, max=100.0
@@ -207,6 +207,28 @@ def specs(joint: str) -> list[ParamSpec]:
                 "toe.hold_kp", 0.5, "nut hold servo gain [A/rad of motor angle]", min=0.0, max=50.0
             ),
             ParamSpec("toe.hold_kd", 0.01, "nut hold servo damping [A s/rad]", min=0.0, max=5.0),
+            ParamSpec(
+                "toe.release_force",
+                5.0,
+                "after toe off the nut stays held until Spring 2 is down to this force [N]",
+                min=0.0,
+                max=500.0,
+            ),
+            ParamSpec(
+                "toe.release_timeout",
+                0.15,
+                "... or for at most this long [s]",
+                min=0.0,
+                max=1.0,
+            ),
+            ParamSpec(
+                "toe.hold_current_limit",
+                1.2,
+                "hold current bound: above it a back-drivable screw slips, so the motor "
+                "stays inside its rating [A]",
+                min=0.0,
+                max=20.0,
+            ),
         ]
     return out
 
@@ -300,10 +322,16 @@ class ControllerParams:
             cycle_percent=self["toe.cycle_percent"],
             peak_drop=self["toe.peak_drop"],
             min_peak_angle=self["toe.min_peak_angle"],
+            release_force=self["toe.release_force"],
+            release_timeout=self["toe.release_timeout"],
         )
 
     def hold_servo(self) -> HoldServo:
-        return HoldServo(kp=self["toe.hold_kp"], kd=self["toe.hold_kd"])
+        return HoldServo(
+            kp=self["toe.hold_kp"],
+            kd=self["toe.hold_kd"],
+            current_limit=self["toe.hold_current_limit"],
+        )
 
     @property
     def torque_bounds(self) -> tuple[float, float]:

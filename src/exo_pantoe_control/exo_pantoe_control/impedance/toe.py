@@ -12,6 +12,10 @@ Modes:
 - HOLD: PUSH_OFF before the trigger: a motor-angle servo around the nut position latched at HO
   (the measured spring force is fed forward through the screw, so a back-drivable screw holds too).
 - PUSH: PUSH_OFF after the trigger, until the phase leaves PUSH_OFF.
+- RELEASE: from toe off, the nut is held again until Spring 2 is nearly relaxed (or a timeout):
+  the spring then returns its energy to the toe as the toe comes back down, rather than
+  unwinding into the motor. Then NEUTRAL (swing: near-transparent).
+An UNKNOWN phase ends every mode at once (transparent).
 """
 
 from __future__ import annotations
@@ -29,6 +33,11 @@ class ToeMode(IntEnum):
     NEUTRAL = 0
     HOLD = 1
     PUSH = 2
+    RELEASE = 3
+
+
+# Modes in which the motor holds the nut (a motor-angle servo) instead of tracking a torque.
+HOLDING_MODES: frozenset[ToeMode] = frozenset({ToeMode.HOLD, ToeMode.RELEASE})
 
 
 TRIGGERS: tuple[str, ...] = ("angle_peak", "cycle_percent")
@@ -40,6 +49,8 @@ class ToeTriggerParams:
     cycle_percent: float  # fire at this cycle percent inside HO->TO [%]
     peak_drop: float  # fire once the toe angle fell this far below its peak in HO->TO [rad]
     min_peak_angle: float  # ignore peaks smaller than this (noise, a toe that never bent) [rad]
+    release_force: float = 5.0  # RELEASE ends once Spring 2 is down to this force [N]
+    release_timeout: float = 0.15  # ... or after this long in swing [s]
 
     def __post_init__(self) -> None:
         if self.trigger not in TRIGGERS:
@@ -55,13 +66,31 @@ class ToeSchedule:
         self.hold_motor_angle = 0.0
         self._peak = -math.inf
 
+        self._release_start = 0.0
+
     def reset(self) -> None:
         self.mode = ToeMode.NEUTRAL
         self._peak = -math.inf
 
     def update(
-        self, phase: Phase, toe_angle: float, motor_angle: float, cycle_percent: float
+        self,
+        phase: Phase,
+        toe_angle: float,
+        motor_angle: float,
+        cycle_percent: float,
+        spring_force: float = 0.0,
+        time: float = 0.0,
     ) -> ToeMode:
+        if phase == Phase.SWING and self.mode in (ToeMode.HOLD, ToeMode.PUSH):
+            # Toe off: hold the nut again, so that Spring 2 gives its energy back to the toe
+            # as it comes down, instead of unwinding into the motor.
+            self.mode = ToeMode.RELEASE
+            self.hold_motor_angle = motor_angle
+            self._release_start = time
+        if self.mode == ToeMode.RELEASE and phase == Phase.SWING:
+            p = self.params
+            if spring_force > p.release_force and time - self._release_start < p.release_timeout:
+                return self.mode
         if phase != Phase.PUSH_OFF:
             self.mode = ToeMode.NEUTRAL
             self._peak = -math.inf
@@ -89,6 +118,7 @@ class HoldServo:
 
     kp: float  # [A/rad]
     kd: float  # [A s/rad]
+    current_limit: float  # total hold current bound [A]
 
     def terms(
         self, hold_angle: float, motor_angle: float, motor_velocity: float
