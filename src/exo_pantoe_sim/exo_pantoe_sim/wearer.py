@@ -63,7 +63,7 @@ MOMENT_EXPONENT = 0.3  # ankle moment amplitude ~ speed^0.3
 STRIDE_Z_CLIP = 3.0
 WARP_LIMIT = 0.15  # |c| < 1 / max|g'| = 1 / (2 pi) keeps the phase warp monotonic
 
-# --- Anthropometry (Winter, Biomechanics and Motor Control of Human Movement, Table 4.1) -------
+# --- Anthropometry (Winter, Biomechanics and Motor Control of Human Movement, Table 4.1) ------
 FOOT_MASS_FRACTION = 0.0145  # foot mass / body mass
 FOOT_GYRATION_PROXIMAL = 0.690  # radius of gyration about the ankle / segment length
 # Winter's foot segment is lateral malleolus -> 2nd metatarsal head; from Table I:
@@ -483,39 +483,38 @@ class Wearer:
         f = x - i
         h = 1.0 / n
 
-        def lerp(table: list[float]) -> float:
-            a = table[i]
-            return a + f * (table[i + 1] - a)
-
+        j = i + 1
         # Cubic Hermite for angle (with its derivative table) and velocity (with the second
-        # derivative), so each reported derivative is the time derivative of the value.
+        # derivative), so each reported derivative is the time derivative of the value; plain
+        # linear interpolation for the rest. Written out: this runs every 1 ms tick.
         f2 = f * f
         f3 = f2 * f
-        h00, h10, h01, h11 = (
-            2 * f3 - 3 * f2 + 1,
-            (f3 - 2 * f2 + f) * h,
-            3 * f2 - 2 * f3,
-            (f3 - f2) * h,
-        )
-
-        def herm(values: list[float], slopes: list[float]) -> float:
-            return h00 * values[i] + h10 * slopes[i] + h01 * values[i + 1] + h11 * slopes[i + 1]
-
-        ank, ank_d, ank_dd = tpl.ankle
-        a0, a1, a2 = herm(ank, ank_d), herm(ank_d, ank_dd), lerp(ank_dd)
-        toe_v, toe_d, toe_dd = tpl.toe
-        t0, t1, t2 = herm(toe_v, toe_d), herm(toe_d, toe_dd), lerp(toe_dd)
-        g0 = lerp(tpl.vertical_grf)
+        h00 = 2.0 * f3 - 3.0 * f2 + 1.0
+        h10 = (f3 - 2.0 * f2 + f) * h
+        h01 = 1.0 - h00
+        h11 = (f3 - f2) * h
+        v, d1, d2 = tpl.ankle
+        a0 = h00 * v[i] + h10 * d1[i] + h01 * v[j] + h11 * d1[j]
+        a1 = h00 * d1[i] + h10 * d2[i] + h01 * d1[j] + h11 * d2[j]
+        a2 = d2[i] + f * (d2[j] - d2[i])
+        v, d1, d2 = tpl.toe
+        t0 = h00 * v[i] + h10 * d1[i] + h01 * v[j] + h11 * d1[j]
+        t1 = h00 * d1[i] + h10 * d2[i] + h01 * d1[j] + h11 * d2[j]
+        t2 = d2[i] + f * (d2[j] - d2[i])
+        v = tpl.vertical_grf
+        g0 = v[i] + f * (v[j] - v[i])
+        v = tpl.ankle_moment
+        moment = (v[i] + f * (v[j] - v[i])) * st.moment_gain
         grf = g0 * (1.0 + (st.grf_gain - 1.0) * (g0 - 1.0)) * st.grf_scale
         grf = max(grf, 0.0)
         cop, heel, fore, toe = contact_split(p, tpl.foot_flat, tpl.heel_off, tpl.toe_off)
 
         ev = st.events
-        j = 4
-        while ev[j] > t:
-            j -= 1
-        event_now = EVENT_ORDER[j]
-        event = int(event_now) if ev[j] > self._last_t else int(Event.NONE)
+        e = 4
+        while ev[e] > t:
+            e -= 1
+        event_now = EVENT_ORDER[e]
+        event = int(event_now) if ev[e] > self._last_t else int(Event.NONE)
         state = WearerState(
             time=t,
             stride=self._k,
@@ -530,7 +529,7 @@ class Wearer:
             toe_angle=t0,
             toe_velocity=t1 * p_rate,
             toe_acceleration=t2 * p_rate * p_rate + t1 * p_acc,
-            ankle_moment_demand=lerp(tpl.ankle_moment) * st.moment_gain,
+            ankle_moment_demand=moment,
             vertical_grf=grf,
             center_of_pressure=cop,
             heel_load=heel * grf,
