@@ -212,3 +212,29 @@ def check(values: Mapping[str, Any]) -> list[str]:
         if lo in values and hi in values and values[lo] >= values[hi]:
             errors.append(f"{lo}: {values[lo]!r} must be below {hi} ({values[hi]!r})")
     return errors
+
+
+NODE_NAME = "gait_phase_detector"
+
+
+def detector_values(values: Mapping[str, Any]) -> dict[str, Any]:
+    """The detector's own entries of a mapping that also holds node parameters."""
+    names = {s.name for s in SPECS}
+    return {k: v for k, v in values.items() if k in names}
+
+
+def load_yaml(path: str) -> dict[str, Any]:
+    """`ros__parameters` of the gait_phase_detector entry of a params YAML file."""
+    import yaml
+
+    try:
+        with open(path) as fh:
+            doc = yaml.safe_load(fh) or {}
+    except OSError as exc:
+        raise DetectorParameterError(f"{path}: cannot read ({exc.strerror})") from exc
+    except yaml.YAMLError as exc:
+        raise DetectorParameterError(f"{path}: not valid YAML ({exc})") from exc
+    entry = doc.get(NODE_NAME, doc.get(f"/{NODE_NAME}")) if isinstance(doc, dict) else None
+    if not isinstance(entry, dict) or not isinstance(entry.get("ros__parameters"), dict):
+        raise DetectorParameterError(f"{path}: no {NODE_NAME}: ros__parameters: mapping")
+    return dict(entry["ros__parameters"])
