@@ -1,9 +1,11 @@
-"""Closed loop without ROS: the SEA plants + the simulated wearer + the device derivation + the
-impedance controllers, at 1 ms, fed the wearer's ground-truth phase (the detector is tested in
-its own area). Used by the closed-loop tests and by bench/impedance.py.
+"""Closed loop without ROS: the `sim` backend (SEA plants + wearer + sensors) under the pure HAL
+core (calibration, device derivation, safety layer) with the impedance controllers at 1 kHz,
+fed the simulator's ground-truth phase (the detector has its own tests). Used by the closed-loop
+tests and by bench/impedance.py.
 
-Foot cases (the paper's experiment): rigid_plate = toe locked in the plant, no toe command;
-passive_toe = toe motor open circuit; active_toe = toe controller on. The ankle assists in all.
+Foot cases (the paper's experiment): rigid_plate = toe locked in the plant, no toe command
+(the HAL holds it open circuit); passive_toe = toe motor open circuit, the toe bends against
+Spring 2 as the transmission allows; active_toe = toe controller on. The ankle assists in all.
 """
 
 from __future__ import annotations
@@ -16,15 +18,17 @@ from typing import Any
 import numpy as np
 
 from exo_pantoe_control.device import DEVICE
+from exo_pantoe_control.hardware.calibration import Calibration, Offsets
+from exo_pantoe_control.hardware.core import HalCommand, HalCore
 from exo_pantoe_control.impedance.controller import (
     PhaseInfo,
     SeaImpedanceController,
-    SeaSample,
-    transmission_for,
+    for_joint,
 )
 from exo_pantoe_control.impedance.params import ControllerParams
-from exo_pantoe_sim.sea import JointLoad, PlantOptions, SeaPlant
-from exo_pantoe_sim.wearer import Wearer, WearerParams
+from exo_pantoe_control.safety import MODE_CURRENT, MODE_DISABLED, Status
+from exo_pantoe_sim.backend import SimBackend
+from exo_pantoe_sim.sensors import DEFAULT_SENSORS
 
 CASES: tuple[str, ...] = ("rigid_plate", "passive_toe", "active_toe")
 FIELDS = (
@@ -35,14 +39,20 @@ FIELDS = (
     "desired",
     "measured",
     "current",
+    "motor_current",
     "spring_energy",
     "joint_angle",
+    "joint_velocity",
     "spring_deflection",
     "mode",
     "saturated",
     "demand",
     "transparent",
+    "status",
+    "temperature",
+    "current_limit",
 )
+RATE_HZ = 1000.0
 
 
 @dataclass
@@ -62,105 +72,119 @@ class Trace:
         return self.data[key]  # type: ignore[no-any-return]
 
 
-def _load(wearer: Wearer, joint: str, state: Any, inertia: float) -> JointLoad:
-    if wearer.params.free_limb:
-        return JointLoad()
-    if joint == "ankle":
-        ref, vel, acc = state.ankle_angle, state.ankle_velocity, state.ankle_acceleration
-        k, b = wearer.params.ankle_stiffness, wearer.params.ankle_damping
-    else:
-        ref, vel, acc = state.toe_angle, state.toe_velocity, state.toe_acceleration
-        k, b = wearer.params.toe_stiffness, wearer.params.toe_damping
-    return JointLoad(stiffness=k, damping=b, angle_ref=ref, velocity_ref=vel, torque=inertia * acc)
+def controllers_for(
+    case: str, ankle: Mapping[str, Any] | None = None, toe: Mapping[str, Any] | None = None
+) -> dict[str, SeaImpedanceController]:
+    """The controllers a case runs (the toe controller only in active_toe)."""
+    if case not in CASES:
+        raise ValueError(f"case: {case!r} is not one of {CASES}")
+    joints = {"ankle": ankle} if case != "active_toe" else {"ankle": ankle, "toe": toe}
+    return {
+        j: for_joint(
+            ControllerParams.from_mapping(j, {"nominal_period": 1.0 / RATE_HZ, **dict(o or {})}),
+            DEVICE.joint(j),
+        )
+        for j, o in joints.items()
+    }
 
 
 def run_closed_loop(
     case: str = "active_toe",
     strides: int = 20,
+    *,
     seed: int = 1,
     ankle: Mapping[str, Any] | None = None,
     toe: Mapping[str, Any] | None = None,
-    wearer: Mapping[str, Any] | None = None,
-    dt: float = 0.001,
+    sim: Mapping[str, Any] | None = None,
 ) -> dict[str, Trace]:
-    if case not in CASES:
-        raise ValueError(f"case: {case!r} is not one of {CASES}")
-    w = Wearer(WearerParams(**dict(wearer or {})), seed)
-    plants: dict[str, SeaPlant] = {}
-    ctrls: dict[str, SeaImpedanceController] = {}
-    inertia: dict[str, float] = {}
-    s0 = w.state(0.0)
-    for j in ("ankle", "toe"):
-        jd = DEVICE.joint(j)
-        inertia[j] = max(w.params.limb_inertia(j), 1e-4)
-        locked = case == "rigid_plate" and j == "toe"
-        plant = SeaPlant(jd, PlantOptions(limb_inertia=inertia[j], locked=locked))
-        plant.choose_substeps(dt, w.params.ankle_stiffness if j == "ankle" else 50.0)
-        plant.reset(s0.ankle_angle if j == "ankle" else (0.0 if locked else s0.toe_angle))
-        if not locked:
-            plant.joint_velocity = s0.ankle_velocity if j == "ankle" else s0.toe_velocity
-        plants[j] = plant
-        if j == "ankle" or case == "active_toe":
-            params = ControllerParams.from_mapping(
-                j, {"nominal_period": dt, **dict((ankle if j == "ankle" else toe) or {})}
-            )
-            ctrls[j] = SeaImpedanceController(params, transmission_for(jd))
-    end = w.stride_start(strides)
-    traces = {j: Trace() for j in plants}
-    n = 0
-    prev_defl = {j: plants[j].spring_deflection() for j in plants}
-    while n * dt < end:
-        t = n * dt
-        ws = w.state(t)
-        phase = PhaseInfo(n, ws.phase, ws.cycle_percent)
-        for j, plant in plants.items():
-            jd = plant.joint
-            defl = plant.spring_deflection()
-            rate = (defl - prev_defl[j]) / dt if n else 0.0
-            prev_defl[j] = defl
-            d = jd.derive(plant.motor_angle, plant.motor_velocity, defl, rate)
-            sample = SeaSample(
-                tick=n,
-                stamp_ns=round(t * 1e9),
-                joint_angle=d.joint_angle,
-                joint_velocity=d.joint_velocity,
-                spring_force=d.spring_force,
-                joint_torque=d.joint_torque,
-                moment_arm=d.moment_arm,
-                motor_angle=plant.motor_angle,
-                motor_velocity=plant.motor_velocity,
-                current_limit=jd.motor.peak_current,
-            )
-            current: float | None = None
+    ctrls = controllers_for(case, ankle, toe)
+    backend = SimBackend()
+    backend.configure({"seed": seed, "rigid_plate": case == "rigid_plate", **dict(sim or {})})
+    core = HalCore(
+        backend, DEVICE, rate_hz=RATE_HZ, command_timeout=0.005, expected_commands=list(ctrls)
+    )
+    # Calibrate with the sim's known sensor offsets: the calibrate service assumes the zero
+    # pose, and at t = 0 the wearer's toe is not flat (14.6 deg at heel strike).
+    calibration = Calibration(core.joints)
+    calibration.offsets = {
+        j: Offsets(DEFAULT_SENSORS[j].encoder_offset_counts, DEFAULT_SENSORS[j].deflection_offset)
+        for j in core.joints
+    }
+    calibration.calibrated = True
+    core.calibration = calibration
+    core.activate()
+    end = backend.wearer.stride_start(strides)
+    traces = {j: Trace() for j in core.joints}
+    while core.tick * core.dt < end:
+        ts = core.sample()
+        gt = ts.ground_truth
+        assert gt is not None
+        phase = PhaseInfo(ts.tick, gt.phase, gt.cycle_percent)
+        commands: dict[str, HalCommand | None] = {}
+        for j in core.joints:
+            s = ts.joints[j]
             ctrl = ctrls.get(j)
+            current: float | None = None
+            desired, mode, sat, transp = math.nan, 0, False, True
             if ctrl is not None:
-                current, state = ctrl.update(sample, phase)
+                current, st = ctrl.update(s, phase)
                 desired, mode, sat, transp = (
-                    state.desired_torque,
-                    state.mode,
-                    state.saturated,
-                    state.transparent,
+                    st.desired_torque,
+                    st.mode,
+                    st.saturated,
+                    st.transparent,
                 )
-            else:
-                desired, mode, sat, transp = math.nan, 0, False, True
+                commands[j] = HalCommand(
+                    MODE_DISABLED if current is None else MODE_CURRENT, current or 0.0, ts.tick
+                )
+            plant = backend.plant(j)
             traces[j].add(
-                time=t,
-                phase=ws.phase,
-                cycle=ws.cycle_percent,
-                stride=ws.stride,
+                time=ts.time,
+                phase=gt.phase,
+                cycle=gt.cycle_percent,
+                stride=gt.stride,
                 desired=desired,
-                measured=d.joint_torque,
+                measured=s.joint_torque,
                 current=math.nan if current is None else current,
+                motor_current=s.motor_current,
                 spring_energy=plant.spring_energy(),
-                joint_angle=d.joint_angle,
-                spring_deflection=defl,
+                joint_angle=s.joint_angle,
+                joint_velocity=s.joint_velocity,
+                spring_deflection=s.spring_deflection,
                 mode=mode,
                 saturated=float(sat),
-                demand=ws.ankle_moment_demand if j == "ankle" else math.nan,
+                demand=gt.ankle_moment_demand,
                 transparent=float(transp),
+                status=s.status,
+                temperature=s.winding_temperature,
+                current_limit=s.current_limit,
             )
-            plant.step(current, dt, _load(w, j, ws, inertia[j]))
-        n += 1
+        core.step(commands)
+    core.close()
     for tr in traces.values():
         tr.finish()
     return traces
+
+
+LIMIT_BITS = int(
+    Status.LIMIT_CURRENT
+    | Status.LIMIT_THERMAL
+    | Status.LIMIT_ROM
+    | Status.COMMAND_REJECTED
+    | Status.FAULT_WATCHDOG
+    | Status.FAULT_LIMIT
+    | Status.FAULT_ESTOP
+    | Status.FAULT_LOCKSTEP
+)
+
+
+def limit_ticks(trace: Trace) -> int:
+    """Ticks whose sample reports a limit, a rejected command or a latched fault."""
+    return int(np.count_nonzero(trace["status"].astype(np.int64) & LIMIT_BITS))
+
+
+def stance_tracking(trace: Trace, skip_strides: int = 1) -> tuple[float, float]:
+    """(RMS of desired - measured joint torque over stance [N m], peak |desired| [N m])."""
+    m = (trace["phase"] >= 1) & (trace["phase"] <= 4) & (trace["stride"] >= skip_strides)
+    err = trace["desired"][m] - trace["measured"][m]
+    return float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(trace["desired"][m])))

@@ -10,7 +10,7 @@ every decision is here, the node only converts messages. Per sample:
    servos the motor to the nut position latched at heel off;
 3. desired spring force = desired torque / the moment arm the sample carries;
 4. force loop -> current, limited by the controller's and the HAL's current limits.
-A sample with a latched fault is answered DISABLED (`None`) and the loop state is reset, so the
+A sample with a latched fault or a non-finite reading is answered DISABLED (`None`) and the loop state is reset, so the
 first command after a fault reset starts clean.
 """
 
@@ -132,9 +132,18 @@ class ControllerStateData:
 
 
 class SeaImpedanceController:
-    def __init__(self, params: ControllerParams, transmission: Transmission) -> None:
+    def __init__(
+        self,
+        params: ControllerParams,
+        transmission: Transmission,
+        rom: tuple[float, float] = (-math.inf, math.inf),
+    ) -> None:
+        """`rom`: the joint angles beyond which the HAL cuts current that drives further out
+        (range of motion minus the safety layer's margin); the controller does not ask for
+        such a current, so nominal walking raises no ROM limit."""
         self.joint = params.joint
         self.transmission = transmission
+        self.rom = rom
         self._loop = ForceLoop(params.force_loop_gains(), transmission)
         self._blender = Blender(TRANSPARENT, float(params["blend_time"]))
         self._toe = ToeSchedule(params.toe_trigger()) if self.joint == "toe" else None
@@ -193,10 +202,24 @@ class SeaImpedanceController:
         active_phase = Phase.UNKNOWN if transparent else phase
         cycle = math.nan if phase_info is None else phase_info.cycle_percent
 
-        faulted = bool(int(sample.status) & int(LATCHED_FAULTS))
+        # A latched fault, or a reading the HAL could not derive (NaN: the linkage does not
+        # close), is answered DISABLED: no torque can be computed from it.
+        faulted = bool(int(sample.status) & int(LATCHED_FAULTS)) or not all(
+            math.isfinite(v)
+            for v in (
+                sample.joint_angle,
+                sample.joint_velocity,
+                sample.spring_force,
+                sample.joint_torque,
+                sample.moment_arm,
+                sample.motor_angle,
+                sample.motor_velocity,
+            )
+        )
         if faulted:
             self.reset()
             self._prev_time = time
+            return None, self._disabled_state(sample, time, phase, stale)
 
         mode = ToeMode.NEUTRAL
         if self._toe is not None:
@@ -205,8 +228,8 @@ class SeaImpedanceController:
                 sample.joint_angle,
                 sample.motor_angle,
                 cycle,
-                sample.spring_force,
-                time,
+                spring_force=sample.spring_force,
+                time=time,
             )
         target = TRANSPARENT if transparent else self._sets[phase]
 
@@ -245,6 +268,14 @@ class SeaImpedanceController:
             )
             ff = self._loop.feedforward(sample.spring_force, sample.motor_velocity)
             current, saturated = clamp(ff + hold_current, -limit, limit)
+        # Range of motion: no current whose torque drives further past an end (as the HAL).
+        sense = current * arm
+        if (sample.joint_angle >= self.rom[1] and sense > 0.0) or (
+            sample.joint_angle <= self.rom[0] and sense < 0.0
+        ):
+            current = 0.0
+            if hold_current is None:
+                self._loop.hold_integrator()
         state = ControllerStateData(
             tick=int(sample.tick),
             time=time,
@@ -267,8 +298,50 @@ class SeaImpedanceController:
             i_term=0.0 if hold_current is not None else terms.i_term,
             d_term=hold_d if hold_current is not None else terms.d_term,
             feedforward_current=ff,
-            commanded_current=0.0 if faulted else current,
+            commanded_current=current,
             saturated=saturated,
             mode=int(mode),
         )
-        return (None if faulted else current), state
+        return current, state
+
+    def _disabled_state(
+        self, sample: SeaSampleLike, time: float, phase: Phase, stale: bool
+    ) -> ControllerStateData:
+        nan = math.nan
+        return ControllerStateData(
+            tick=int(sample.tick),
+            time=time,
+            phase=int(phase),
+            transparent=True,
+            phase_stale=stale,
+            assistance=self._assistance,
+            stiffness=0.0,
+            damping=0.0,
+            equilibrium_angle=0.0,
+            feedforward_torque=0.0,
+            joint_angle=sample.joint_angle,
+            joint_velocity=sample.joint_velocity,
+            desired_torque=0.0,
+            measured_torque=sample.joint_torque,
+            desired_spring_force=0.0,
+            measured_spring_force=sample.spring_force,
+            force_error=nan,
+            p_term=0.0,
+            i_term=0.0,
+            d_term=0.0,
+            feedforward_current=0.0,
+            commanded_current=0.0,
+            saturated=False,
+            mode=int(ToeMode.NEUTRAL),
+        )
+
+
+def for_joint(
+    params: ControllerParams, joint: JointDescription, rom_margin: float = math.radians(1.0)
+) -> SeaImpedanceController:
+    """A controller for one joint of the device description (the HAL's default ROM margin)."""
+    return SeaImpedanceController(
+        params,
+        transmission_for(joint),
+        (joint.angle_min + rom_margin, joint.angle_max - rom_margin),
+    )

@@ -80,8 +80,13 @@ class ForceLoop:
         self.gains = gains
         self.transmission = transmission
         self._integral = 0.0  # the integral term itself [A]
+        self._last_integral = 0.0
         self._prev_error: float | None = None
         self._rate = 0.0  # filtered de/dt [N/s]
+
+    def hold_integrator(self) -> None:
+        """Undo the last tick's integration (its output was not applied)."""
+        self._integral = self._last_integral
 
     def reset(self) -> None:
         self._integral = 0.0
@@ -137,6 +142,7 @@ class ForceLoop:
             # Conditional integration: do not wind further into the limit.
             candidate_integral = self._integral
             unclipped = ff + p + candidate_integral + d
+        self._last_integral = self._integral
         self._integral = candidate_integral
         current = max(-limit, min(limit, unclipped))
         return ForceLoopTerms(

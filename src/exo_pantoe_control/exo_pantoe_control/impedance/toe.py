@@ -78,6 +78,7 @@ class ToeSchedule:
         toe_angle: float,
         motor_angle: float,
         cycle_percent: float,
+        *,
         spring_force: float = 0.0,
         time: float = 0.0,
     ) -> ToeMode:
