@@ -69,7 +69,7 @@ class Trace:
         self.data = {k: np.asarray(v, dtype=float) for k, v in self.data.items()}
 
     def __getitem__(self, key: str) -> np.ndarray:
-        return self.data[key]  # type: ignore[no-any-return]
+        return self.data[key]
 
 
 def controllers_for(

@@ -9,9 +9,10 @@ every decision is here, the node only converts messages. Per sample:
    `torque_limit` (and to <= 0 for the tension-only toe spring); the toe's HOLD mode instead
    servos the motor to the nut position latched at heel off;
 3. desired spring force = desired torque / the moment arm the sample carries;
-4. force loop -> current, limited by the controller's and the HAL's current limits.
-A sample with a latched fault or a non-finite reading is answered DISABLED (`None`) and the loop state is reset, so the
-first command after a fault reset starts clean.
+4. force loop -> current, limited by the controller's and the HAL's current limits, and never
+   in the sense that drives further past a range-of-motion end (the HAL would cut it).
+A sample with a latched fault or a non-finite reading is answered DISABLED (`None`) and the
+loop state is reset, so the first command after a fault reset starts clean.
 """
 
 from __future__ import annotations
