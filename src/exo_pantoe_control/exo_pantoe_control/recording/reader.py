@@ -89,6 +89,8 @@ class Bag:
     @property
     def name(self) -> str:
         scenario = self.provenance.get("scenario")
+        if isinstance(scenario, dict):  # the orchestrator stores the whole scenario
+            scenario = scenario.get("name")
         return str(scenario) if scenario else self.path.name
 
     # -- messages -------------------------------------------------------------------------

@@ -1,0 +1,55 @@
+"""`exo-pantoe-energy BAG [BAG ...] [--csv FILE] [--plot FILE] [--truth] [--phases]`.
+
+Energy per stride, per joint and per phase from recorded bags, side by side. Errors (missing,
+truncated or foreign bag, no strides) are one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from exo_pantoe_control.recording.errors import BagError
+
+from .errors import AnalysisError
+from .plot import bar_chart
+from .report import analyse
+from .table import format_table, write_csv
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="exo-pantoe-energy",
+        description="Energy per stride (battery, driver and copper loss, mechanical work at "
+        "motor and joint, peak power) from exo_pantoe bags, side by side.",
+    )
+    p.add_argument("bags", nargs="+", type=Path, help="rosbag2 directories (or .mcap files)")
+    p.add_argument("--csv", type=Path, help="write every figure (per stride and per phase)")
+    p.add_argument("--plot", type=Path, help="write a PNG bar chart comparing the bags")
+    p.add_argument(
+        "--truth", action="store_true", help="strides from the simulator's ground truth"
+    )
+    p.add_argument("--phases", action="store_true", help="also print the per-phase breakdown")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        results = [analyse(b, truth=args.truth) for b in args.bags]
+        print(format_table(results, phases=args.phases))
+        if args.csv:
+            write_csv(results, args.csv)
+            print(f"wrote {args.csv}")
+        if args.plot:
+            bar_chart(results, args.plot)
+            print(f"wrote {args.plot}")
+    except (BagError, AnalysisError, OSError) as exc:
+        print(f"exo-pantoe-energy: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
