@@ -291,3 +291,22 @@ def test_events_stay_ordered_for_any_valid_walker(body_mass, speed, change, stri
         s = w.state(times[2])
         assert s.event == Event.MS and s.phase == Phase.TERMINAL_STANCE
         assert -16.0 < math.degrees(s.ankle_angle) < 27.0
+
+
+def test_event_times_are_where_the_contact_model_crosses_the_definitions() -> None:
+    eps = 1e-6
+    w = Wearer(WearerParams(speed=1.3, speed_schedule=((0.0, 1.3), (6.0, 0.9))), seed=9)
+    for k in range(4):
+        ev = w.event_times(k)
+        hs, ff, ms, ho, to = (ev[e] for e in EVENT_ORDER)
+        at_hs = w.state(hs)
+        assert at_hs.vertical_grf == 0.0 and w.state(hs + 1e-3).heel_load > 0.0
+        assert w.state(ff - eps).forefoot_load == 0.0 and w.state(ff - eps).heel_load > 0.0
+        assert w.state(ff + 1e-3).forefoot_load > 0.0
+        # MS: the vertical load is lowest there between the two peaks.
+        samples = [w.state(ms + d * 1e-3) for d in range(-40, 41)]
+        low = min(samples, key=lambda s: s.vertical_grf)
+        assert abs(low.time - ms) <= 1.5e-3
+        assert w.state(ho - eps).heel_load > 0.0 and w.state(ho).heel_load == 0.0
+        assert w.state(to - eps).toe_load > 0.0 and w.state(to).toe_load == 0.0
+        assert w.state(to).vertical_grf == 0.0

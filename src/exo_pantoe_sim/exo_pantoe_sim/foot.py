@@ -52,17 +52,24 @@ SENSOR_SETS = ("fsr3", "load_cell", "fsr3+load_cell")
 
 
 def contact_split(
-    p: float, foot_flat: float, heel_off: float, toe_off: float
+    p: float, foot_flat: float, heel_off: float, toe_off: float, region: int | None = None
 ) -> tuple[float, float, float, float]:
-    """(CoP [m], heel, forefoot, toe share of the vertical load) at template phase p in [0, 1)."""
-    if p < foot_flat:
-        s = p / foot_flat
+    """(CoP [m], heel, forefoot, toe share of the vertical load) at template phase p in [0, 1).
+
+    `region` (0 heel only, 1 heel + forefoot, 2 forefoot + toe, 3 swing) overrides the region
+    p falls in: the wearer passes the one its exact event times give, so that at an event's
+    tick the loads agree with the reported phase despite rounding in p.
+    """
+    if region is None:
+        region = 0 if p < foot_flat else 1 if p < heel_off else 2 if p < toe_off else 3
+    if region == 0:
+        s = min(max(p / foot_flat, 0.0), 1.0)
         return COP_AT_HEEL_STRIKE + s * (HEEL_SENSOR - COP_AT_HEEL_STRIKE), 1.0, 0.0, 0.0
-    if p < heel_off:
-        s = (p - foot_flat) / (heel_off - foot_flat)
+    if region == 1:
+        s = min(max((p - foot_flat) / (heel_off - foot_flat), 0.0), 1.0)
         return HEEL_SENSOR + s * (FOREFOOT_SENSOR - HEEL_SENSOR), 1.0 - s, s, 0.0
-    if p < toe_off:
-        s = TOE_OFF_COP_FRACTION * (p - heel_off) / (toe_off - heel_off)
+    if region == 2:
+        s = TOE_OFF_COP_FRACTION * min(max((p - heel_off) / (toe_off - heel_off), 0.0), 1.0)
         return FOREFOOT_SENSOR + s * (TOE_SENSOR - FOREFOOT_SENSOR), 0.0, 1.0 - s, s
     return math.nan, 0.0, 0.0, 0.0
 

@@ -113,7 +113,7 @@ def _foot_flat_and_heel_off(p: Array, foot_angle_deg: Array) -> tuple[float, flo
     Rule: the foot is flat while it rotates slower than FOOT_FLAT_RATE_DEG_PER_PCT (0.5 deg per
     % of the cycle, about 45 deg/s at a 1.1 s stride). FF is where the rotation rate first falls
     below it after heel strike, HO where it rises above it again (linear interpolation between
-    the 1 % samples). With S1's curve this gives FF 8.6 % and HO 39.4 %: inside the textbook
+    the 1 % samples). With S1's curve this gives FF 8.3 % and HO 38.8 %: inside the textbook
     windows FF 8-10 % and HO 30-40 % of normative_gait.md (low trust there).
     """
     rate = np.abs(np.diff(foot_angle_deg)) / (np.diff(p) * 100.0)  # deg per %

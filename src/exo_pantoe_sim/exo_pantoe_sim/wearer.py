@@ -288,6 +288,7 @@ class _Stride:
     events: tuple[float, ...]  # exact times of HS, FF, MS, HO, TO
 
 
+_REGION_AFTER_EVENT = (0, 1, 1, 2, 3)  # index into EVENT_ORDER -> foot.contact_split region
 _TWO_PI = 2.0 * math.pi
 _FOUR_PI = 4.0 * math.pi
 
@@ -505,14 +506,17 @@ class Wearer:
         g0 = v[i] + f * (v[j] - v[i])
         v = tpl.ankle_moment
         moment = (v[i] + f * (v[j] - v[i])) * st.moment_gain
-        grf = g0 * (1.0 + (st.grf_gain - 1.0) * (g0 - 1.0)) * st.grf_scale
-        grf = max(grf, 0.0)
-        cop, heel, fore, toe = contact_split(p, tpl.foot_flat, tpl.heel_off, tpl.toe_off)
-
         ev = st.events
         e = 4
         while ev[e] > t:
             e -= 1
+        # Contact region from the exact event times (HS, FF, MS, HO, TO -> 0, 1, 1, 2, 3).
+        region = _REGION_AFTER_EVENT[e]
+        if region == 3:
+            grf = 0.0
+        else:
+            grf = max(g0 * (1.0 + (st.grf_gain - 1.0) * (g0 - 1.0)) * st.grf_scale, 0.0)
+        cop, heel, fore, toe = contact_split(p, tpl.foot_flat, tpl.heel_off, tpl.toe_off, region)
         event_now = EVENT_ORDER[e]
         event = int(event_now) if ev[e] > self._last_t else int(Event.NONE)
         state = WearerState(
