@@ -1,7 +1,8 @@
 """A scripted backend for the HAL tests: readings set by the test, every write recorded.
 
-Quasi-static like `mirror`: the spring deflection follows the applied current through the
-screw (F = 2 pi eta k_M i / lead), with the joint held where the test puts it.
+Quasi-static like `mirror`: the spring deflection follows the measured current through the
+screw (F = 2 pi eta k_M i / lead), with the joint held where the test puts it; the measured
+current follows the command with a first-order lag.
 """
 
 from __future__ import annotations
@@ -77,8 +78,12 @@ class ScriptedBackend:
     def write(self, commands: Mapping[str, JointCommand], dt: float) -> None:
         assert dt > 0
         self.writes.append(({j: c.current for j, c in commands.items()}, dt))
+        # The current (and so the spring) follows with a 20 ms lag, so that the derived joint
+        # velocity stays physical (a step in deflection would read as a huge velocity).
+        alpha = min(1.0, dt / 0.02)
         for j, c in commands.items():
-            self.current[j] = 0.0 if c.current is None else c.current
+            target = 0.0 if c.current is None else c.current
+            self.current[j] += alpha * (target - self.current[j])
         self.time += dt
 
     def close(self) -> None:

@@ -140,6 +140,22 @@ def test_frozen_feedback_flagged() -> None:
     assert all(j.status & Status.FEEDBACK_FROZEN for j in s.joints.values())
 
 
+def test_feedback_whose_clock_stands_still_is_flagged_frozen() -> None:
+    c = core()
+    backend = c.backend
+    assert isinstance(backend, ScriptedBackend)
+    c.sample()
+    c.step({})
+    assert not c.sample().feedback_frozen
+    real_write = backend.write
+    backend.write = lambda commands, dt: None  # type: ignore[method-assign]
+    c.step({})
+    s = c.sample()
+    assert s.feedback_frozen
+    assert s.joints["toe"].status & Status.FEEDBACK_FROZEN
+    backend.write = real_write  # type: ignore[method-assign]
+
+
 def test_transient_bits_show_on_the_next_sample_only() -> None:
     c = core()
     c.sample()

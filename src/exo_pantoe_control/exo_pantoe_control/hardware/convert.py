@@ -4,7 +4,7 @@ publisher (common.publish.CountingPublisher) unless given."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -90,7 +90,7 @@ def clock(samples: TickSamples) -> Clock:
 
 
 def diagnostics(
-    stamp_ns: int, statuses: list[tuple[str, int, str, Mapping[str, object]]]
+    stamp_ns: int, statuses: Sequence[tuple[str, int, str, Mapping[str, object]]]
 ) -> DiagnosticArray:
     """statuses: (name, level (DiagnosticStatus.OK/WARN/ERROR/STALE), message, key/values)."""
     out = DiagnosticArray(header=header(stamp_ns))

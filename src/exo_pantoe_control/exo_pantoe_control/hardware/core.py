@@ -75,6 +75,8 @@ class HalCore:
         self._outcomes: dict[str, SafetyOutcome] = {}
         self._prev_deflection: dict[str, tuple[int, float]] = {}
         self.applied: dict[str, JointCommand] = {j: OPEN_CIRCUIT for j in joints}
+        self.feedback_frozen = False
+        self._written_since_sample = False
 
     # ---- lifecycle ----------------------------------------------------------------------
     def time_of(self, tick: int) -> float:
@@ -93,6 +95,7 @@ class HalCore:
     def write_open_circuit(self) -> None:
         self.applied = {j: OPEN_CIRCUIT for j in self.joints}
         self.backend.write(self.applied, self.dt)
+        self._written_since_sample = True
         self.tick += 1
         self._outcomes.clear()
 
@@ -102,6 +105,16 @@ class HalCore:
         to tick * period (lockstep and fast mode)."""
         stamp = self.tick * self.period_ns if stamp_ns is None else stamp_ns
         fb = self.backend.read()
+        # Feedback whose clock stood still across a write is frozen, whether or not the
+        # backend knows it (a real driver's clock advances with the wall clock).
+        stood_still = (
+            self._written_since_sample
+            and self.last_feedback is not None
+            and fb.time == self.last_feedback.time
+        )
+        frozen = fb.feedback_frozen or stood_still
+        self.feedback_frozen = frozen
+        self._written_since_sample = False
         self.last_feedback = fb
         tick = self.tick
         joints: dict[str, JointSample] = {}
@@ -116,7 +129,7 @@ class HalCore:
             outcome = self._outcomes.get(name)
             if outcome is not None:
                 status |= outcome.status & _TRANSIENT
-            if fb.feedback_frozen:
+            if frozen:
                 status |= Status.FEEDBACK_FROZEN
             if not self.calibration.calibrated:
                 status |= Status.NOT_CALIBRATED
@@ -150,7 +163,7 @@ class HalCore:
             toe_force=fb.foot.toe_force,
             vertical_load=fb.foot.vertical_load,
         )
-        self.last = TickSamples(tick, stamp, joints, foot, fb.ground_truth, fb.feedback_frozen)
+        self.last = TickSamples(tick, stamp, joints, foot, fb.ground_truth, frozen)
         return self.last
 
     def _deflection_rate(self, joint: str, tick: int, deflection: float) -> float:
@@ -197,6 +210,7 @@ class HalCore:
         self._outcomes = outcomes
         self.applied = {name: o.command for name, o in outcomes.items()}
         self.backend.write(self.applied, step_dt)
+        self._written_since_sample = True
         self.tick += ticks
         return outcomes
 

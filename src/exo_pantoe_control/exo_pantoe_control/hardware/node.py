@@ -1,0 +1,564 @@
+"""`hardware_node`: the HAL as a thin lifecycle node around `HalCore` (DESIGN.md "One tick,
+three ways to run it"; docs/hardware.md).
+
+- lockstep: activation publishes tick 0; when every joint in `expected_commands` has replied
+  to tick n, the command callback itself steps and publishes tick n+1 (no timer on the hot
+  path). A wall-clock timer latches FAULT_LOCKSTEP if a reply takes longer than
+  `lockstep_wait_timeout`, and stepping stops.
+- realtime: an absolute-deadline loop in its own thread (`hardware.loop`) steps with the newest
+  commands and publishes each tick; a command for tick n is on time if applied at tick n+1.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.lifecycle import LifecycleState, Node, TransitionCallbackReturn
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
+
+from exo_pantoe_control.common import params as param_specs
+from exo_pantoe_control.common import topics
+from exo_pantoe_control.common.clock import ClockMode
+from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS
+from exo_pantoe_control.common.publish import CountingPublisher
+from exo_pantoe_control.common.qos import (
+    CLOCK_QOS,
+    COMMAND_QOS,
+    DIAGNOSTICS_QOS,
+    LATCHED_QOS,
+    STATE_QOS,
+)
+from exo_pantoe_control.hardware import convert
+from exo_pantoe_control.hardware.backend import JOINTS, Backend, BackendError, load_backend
+from exo_pantoe_control.hardware.calibration import Calibration
+from exo_pantoe_control.hardware.core import HalCommand, HalCore
+from exo_pantoe_control.hardware.errors import CalibrationError
+from exo_pantoe_control.hardware.loop import DeadlineLoop, percentile
+from exo_pantoe_control.hardware.params import SPECS, cross_check
+from exo_pantoe_control.safety import LATCHED_FAULTS, ResetRefusedError, Status
+from exo_pantoe_msgs.msg import FootSensors, MotorCommand, SeaState, SimGroundTruth
+
+BackendFactory = Callable[[str], Backend]
+_OK, _WARN, _ERROR = 0, 1, 2
+
+
+class HardwareNode(Node):
+    def __init__(self, backend_factory: BackendFactory | None = None, **kwargs: Any) -> None:
+        super().__init__(
+            topics.HARDWARE_NODE, automatically_declare_parameters_from_overrides=True, **kwargs
+        )
+        # Overrides were auto-declared (so that `<backend>.<key>` ones exist); re-declare ours
+        # with their descriptors and ranges (the override value is kept).
+        # An override that its own range refuses would make rclpy raise here, in the
+        # constructor; declare that one untyped and unranged instead, so that configure
+        # refuses it with a message naming it and its range (as for every bad parameter).
+        bad: list[Any] = []
+        for spec in SPECS:
+            if self.has_parameter(spec.name):
+                value = self.get_parameter(spec.name).value
+                self.undeclare_parameter(spec.name)
+                if spec.check(list(value) if isinstance(value, tuple) else value) is not None:
+                    bad.append(spec)
+        param_specs.declare(self, [s for s in SPECS if s not in bad])
+        for spec in bad:
+            self.declare_parameter(
+                spec.name,
+                spec.default,
+                ParameterDescriptor(description=spec.description, dynamic_typing=True),
+            )
+        param_specs.install_validation(
+            self, SPECS, extra=cross_check, is_configured=self._configured
+        )
+        self._backend_factory = backend_factory or load_backend
+        self._lock = threading.RLock()
+        self._core: HalCore | None = None
+        self._values: dict[str, Any] = {}
+        self.configure_errors: list[str] = []  # why the last configure was refused
+        self._mode = ClockMode.REALTIME
+        self._expected: tuple[str, ...] = ()
+        self._active = False
+        self._estop_input = False
+        self._pubs: dict[str, CountingPublisher] = {}
+        self._joint_state_pub: Any = None
+        self._clock_pub: Any = None
+        self._diag_pub: Any = None
+        self._subs: list[Any] = []
+        self._timers: list[Any] = []
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # lockstep
+        self._replies: dict[str, HalCommand] = {}
+        self._waiting_since = 0.0
+        self._stopped = False
+        self._lockstep_started = 0.0
+        self._lockstep_ticks = 0
+        # realtime
+        self._inbox: dict[str, HalCommand] = {}
+        self._newest_answer: dict[str, int] = {}
+        self._published_at: dict[int, int] = {}
+        self._latency_ns: deque[int] = deque(maxlen=20_000)
+        self._misses: dict[str, int] = {}
+        self._loop: DeadlineLoop | None = None
+        self._loop_thread: threading.Thread | None = None
+        self._loop_stop = threading.Event()
+        self._loop_error: BaseException | None = None
+        self._prev_slot = -1
+
+        self.create_subscription(Bool, topics.ESTOP, self._on_estop_topic, LATCHED_QOS)
+        self.create_service(Trigger, topics.RESET_FAULT_SERVICE, self._srv_reset)
+        self.create_service(Trigger, topics.CALIBRATE_SERVICE, self._srv_calibrate)
+        self.create_service(Trigger, topics.ESTOP_SERVICE, self._srv_estop)
+
+    def _configured(self) -> bool:
+        return self._core is not None
+
+    # ---- lifecycle ------------------------------------------------------------------------
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        values = param_specs.values(self, SPECS)
+        errors = param_specs.validate(SPECS, values)
+        errors = errors or cross_check(values)
+        self.configure_errors = errors
+        if errors:
+            for err in errors:
+                self.get_logger().error(f"configure refused: {err}")
+            return FAILURE
+        self._values = values
+        self._mode = ClockMode.parse(values["clock"])
+        self._expected = tuple(values["expected_commands"])
+        name = values["backend"]
+        # (rclpy annotates the values as plain values; they are Parameter objects)
+        prefixed: dict[str, Any] = dict(self.get_parameters_by_prefix(name))
+        backend_params = {k: p.value for k, p in prefixed.items()}
+        try:
+            backend = self._backend_factory(name)
+            backend.configure(backend_params)
+        except (BackendError, ValueError) as exc:
+            self.configure_errors = [f"backend {name!r}: {exc}"]
+            self.get_logger().error(f"configure refused: backend {name!r}: {exc}")
+            return FAILURE
+        calibration = Calibration(JOINTS)
+        path = values["calibration_file"]
+        try:
+            if path and Path(path).exists():
+                calibration.load(path)
+                self.get_logger().info(f"calibration loaded from {path}")
+        except CalibrationError as exc:
+            self.configure_errors = [str(exc)]
+            self.get_logger().error(f"configure refused: {exc}")
+            backend.close()
+            return FAILURE
+        from exo_pantoe_control.device import DEVICE
+
+        try:
+            core = HalCore(
+                backend,
+                DEVICE,
+                rate_hz=values["rate_hz"],
+                command_timeout=values["command_timeout"],
+                expected_commands=self._expected,
+                calibration=calibration,
+            )
+        except ValueError as exc:
+            self.configure_errors = [str(exc)]
+            self.get_logger().error(f"configure refused: {exc}")
+            backend.close()
+            return FAILURE
+        core.safety.set_estop_input(self._estop_input)
+        with self._lock:
+            self._core = core
+        self._create_io()
+        self.get_logger().info(
+            f"configured: backend {name!r}, clock {self._mode.value}, "
+            f"{values['rate_hz']:g} Hz, expected_commands {list(self._expected)}"
+        )
+        return SUCCESS
+
+    def _create_io(self) -> None:
+        for j in JOINTS:
+            self._pubs[j] = CountingPublisher(self, SeaState, topics.SEA_STATE[j], STATE_QOS)
+        self._pubs["foot"] = CountingPublisher(self, FootSensors, topics.FOOT_SENSORS, STATE_QOS)
+        self._pubs["gt"] = CountingPublisher(self, SimGroundTruth, topics.GROUND_TRUTH, STATE_QOS)
+        self._joint_state_pub = self.create_publisher(JointState, topics.JOINT_STATES, STATE_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        if self._mode is ClockMode.LOCKSTEP:
+            self._clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, CLOCK_QOS)
+        for j in JOINTS:
+            self._subs.append(
+                self.create_subscription(
+                    MotorCommand,
+                    topics.MOTOR_COMMAND[j],
+                    self._command_callback(j),
+                    COMMAND_QOS,
+                )
+            )
+        period = 1.0 / self._values["diagnostics_rate_hz"]
+        self._timers.append(
+            self.create_timer(period, self._publish_diagnostics, clock=self._steady)
+        )
+        if self._mode is ClockMode.LOCKSTEP:
+            check = min(0.05, self._values["lockstep_wait_timeout"] / 4)
+            self._timers.append(self.create_timer(check, self._check_lockstep, clock=self._steady))
+
+    def _destroy_io(self) -> None:
+        for t in self._timers:
+            self.destroy_timer(t)
+        for s in self._subs:
+            self.destroy_subscription(s)
+        for p in self._pubs.values():
+            p.destroy()
+        for pub in (self._joint_state_pub, self._diag_pub, self._clock_pub):
+            if pub is not None:
+                self.destroy_publisher(pub)
+        self._timers, self._subs, self._pubs = [], [], {}
+        self._joint_state_pub = self._diag_pub = self._clock_pub = None
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        core = self._core
+        if core is None:
+            return FAILURE
+        with self._lock:
+            core.activate()
+            self._active = True
+            self._stopped = False
+            self._replies.clear()
+            self._inbox.clear()
+            self._newest_answer.clear()
+            self._misses = dict.fromkeys(self._expected, 0)
+            self._latency_ns.clear()
+            if self._mode is ClockMode.LOCKSTEP:
+                self._lockstep_started = time.monotonic()
+                self._lockstep_ticks = 0
+                self._publish(core.sample())
+                self._waiting_since = time.monotonic()
+        if self._mode is ClockMode.REALTIME:
+            self._start_loop(core)
+        self.get_logger().info(f"active at tick {core.tick}")
+        return SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._stop_loop()
+        with self._lock:
+            self._active = False
+            if self._core is not None:
+                self._core.deactivate()
+        return SUCCESS
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._release()
+        return SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._release()
+        return SUCCESS
+
+    def finalize(self) -> None:
+        """Called by common.node_main on exit: open circuit, release the backend."""
+        self._release()
+
+    def _release(self) -> None:
+        self._stop_loop()
+        with self._lock:
+            core, self._core = self._core, None
+            self._active = False
+        if core is not None:
+            try:
+                core.deactivate()
+            finally:
+                core.close()
+            self._destroy_io()
+
+    # ---- publishing ------------------------------------------------------------------------
+    def _publish(self, samples: Any) -> None:
+        if self._clock_pub is not None:
+            self._clock_pub.publish(convert.clock(samples))
+        for j in JOINTS:
+            self._pubs[j].publish(convert.sea_state(samples.joints[j]))
+        self._pubs["foot"].publish(convert.foot_sensors(samples.foot))
+        self._joint_state_pub.publish(convert.joint_state(samples))
+        gt = convert.ground_truth(samples)
+        if gt is not None:
+            self._pubs["gt"].publish(gt)
+
+    # ---- commands --------------------------------------------------------------------------
+    def _command_callback(self, joint: str) -> Callable[[MotorCommand], None]:
+        def callback(msg: MotorCommand) -> None:
+            self._on_command(joint, msg)
+
+        return callback
+
+    def _on_command(self, joint: str, msg: MotorCommand) -> None:
+        cmd = HalCommand(int(msg.mode), float(msg.current), int(msg.answers_tick))
+        with self._lock:
+            core = self._core
+            if core is None or not self._active:
+                return
+            if self._mode is ClockMode.LOCKSTEP:
+                self._replies[joint] = cmd
+                if not self._stopped and all(j in self._replies for j in self._expected):
+                    self._lockstep_advance(core)
+            else:
+                self._inbox[joint] = cmd
+                sent = self._published_at.get(cmd.answers_tick)
+                if sent is not None:
+                    self._latency_ns.append(time.monotonic_ns() - sent)
+
+    def _lockstep_advance(self, core: HalCore) -> None:
+        replies, self._replies = self._replies, {}
+        core.step(replies)
+        self._publish(core.sample())
+        self._lockstep_ticks += 1
+        self._waiting_since = time.monotonic()
+
+    def _check_lockstep(self) -> None:
+        with self._lock:
+            core = self._core
+            if core is None or not self._active or self._stopped:
+                return
+            waited = time.monotonic() - self._waiting_since
+            if waited <= self._values["lockstep_wait_timeout"]:
+                return
+            missing = [j for j in self._expected if j not in self._replies]
+            reason = (
+                f"lockstep: no answer to tick {core.tick} from {missing} within "
+                f"lockstep_wait_timeout = {self._values['lockstep_wait_timeout']:g} s"
+            )
+            self.get_logger().error(reason + "; current zeroed, stepping stopped")
+            core.safety.latch(None, Status.FAULT_LOCKSTEP, reason)
+            self._stopped = True
+            core.write_open_circuit()  # zero current now; the fault shows on the next sample
+            self._publish(core.sample())
+        self._publish_diagnostics()
+
+    # ---- realtime loop ---------------------------------------------------------------------
+    def _start_loop(self, core: HalCore) -> None:
+        self._loop_stop.clear()
+        self._prev_slot = -1
+        self._loop = DeadlineLoop(
+            core.period_ns, self._rt_tick, spin_ns=self._values["spin_us"] * 1000
+        )
+        self._loop_thread = threading.Thread(target=self._rt_main, name="hal_loop", daemon=True)
+        # Python hands the GIL over every 5 ms by default: far too coarse for a 1 ms loop.
+        sys.setswitchinterval(min(sys.getswitchinterval(), 0.0002))
+        self._loop_thread.start()
+
+    def _rt_main(self) -> None:
+        prio = int(self._values["realtime_priority"])
+        if prio > 0:
+            try:
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(prio))
+            except (PermissionError, OSError) as exc:
+                self.get_logger().warning(f"realtime_priority {prio}: not granted ({exc})")
+        assert self._loop is not None
+        try:
+            self._loop.run(self._loop_stop)
+        except Exception as exc:
+            self._loop_error = exc
+            self.get_logger().fatal(f"realtime loop died: {exc!r}; motors open-circuited")
+            with self._lock:
+                if self._core is not None:
+                    self._core.safety.disable()
+                    self._core.write_open_circuit()
+            raise
+
+    def _rt_tick(self, slot: int, deadline_ns: int) -> None:
+        with self._lock:
+            core = self._core
+            if core is None or not self._active:
+                return
+            if self._prev_slot >= 0:
+                inbox, self._inbox = self._inbox, {}
+                last_tick = core.tick
+                for j, cmd in inbox.items():
+                    self._newest_answer[j] = max(self._newest_answer.get(j, -1), cmd.answers_tick)
+                for j in self._expected:
+                    if self._newest_answer.get(j, -1) < last_tick:
+                        self._misses[j] = self._misses.get(j, 0) + 1
+                core.step(inbox, ticks=slot - self._prev_slot)
+            self._prev_slot = slot
+            samples = core.sample(stamp_ns=self.get_clock().now().nanoseconds)
+            self._published_at[samples.tick] = time.monotonic_ns()
+            self._published_at.pop(samples.tick - 64, None)
+            self._publish(samples)
+
+    def _stop_loop(self) -> None:
+        thread = self._loop_thread
+        if thread is not None:
+            self._loop_stop.set()
+            thread.join(timeout=2.0)
+            self._loop_thread = None
+
+    def loop_stats(self) -> dict[str, float]:
+        """Timing of the realtime loop (empty before the first activation in realtime)."""
+        return {} if self._loop is None else self._loop.stats.summary()
+
+    # ---- e-stop, reset, calibrate ------------------------------------------------------------
+    def _on_estop_topic(self, msg: Bool) -> None:
+        with self._lock:
+            self._estop_input = bool(msg.data)
+            if self._core is not None:
+                self._core.safety.set_estop_input(self._estop_input)
+        if msg.data:
+            self.get_logger().warning("e-stop (topic): current zeroed, latched")
+
+    def _srv_estop(self, request: Any, response: Any) -> Any:
+        with self._lock:
+            if self._core is None:
+                self._estop_input = True  # applied at configure
+            else:
+                self._core.safety.trigger_estop("e-stop service")
+        self.get_logger().warning("e-stop (service): current zeroed, latched")
+        response.success = True
+        response.message = "e-stop latched; reset_fault clears it"
+        return response
+
+    def _srv_reset(self, request: Any, response: Any) -> Any:
+        with self._lock:
+            core = self._core
+            if core is None:
+                response.success, response.message = False, "not configured"
+                return response
+            try:
+                core.reset_fault()
+            except ResetRefusedError as exc:
+                response.success, response.message = False, str(exc)
+                return response
+            if self._estop_input:
+                self._estop_input = False
+            resumed = ""
+            if self._stopped:
+                self._stopped = False
+                self._waiting_since = time.monotonic()
+                resumed = f"; lockstep resumes waiting for answers to tick {core.tick}"
+                if all(j in self._replies for j in self._expected):
+                    self._lockstep_advance(core)
+        self.get_logger().info("faults reset" + resumed)
+        response.success, response.message = True, "faults cleared" + resumed
+        return response
+
+    def _srv_calibrate(self, request: Any, response: Any) -> Any:
+        with self._lock:
+            core = self._core
+            if core is None:
+                response.success, response.message = False, "not configured"
+                return response
+            if any(c.current for c in core.applied.values()):
+                response.success = False
+                response.message = (
+                    "refused: current is flowing; calibrate with the motors open-circuit "
+                    "(deactivate or e-stop first), joints at zero, springs unloaded"
+                )
+                return response
+            cal = core.calibrate()
+            path = self._values.get("calibration_file", "")
+            stored = ""
+            if path:
+                try:
+                    cal.save(path)
+                except OSError as exc:
+                    response.success = False
+                    response.message = f"offsets measured but calibration_file {path!r}: {exc}"
+                    return response
+                stored = f"; stored in {path}"
+        offsets = {j: (o.encoder_counts, o.spring_deflection) for j, o in cal.offsets.items()}
+        response.success = True
+        response.message = f"offsets (counts, m) {offsets}{stored}"
+        self.get_logger().info("calibrated: " + response.message)
+        return response
+
+    # ---- diagnostics -------------------------------------------------------------------------
+    def _publish_diagnostics(self) -> None:
+        with self._lock:
+            core = self._core
+            if core is None or self._diag_pub is None:
+                return
+            statuses = self._diagnostic_statuses(core)
+            stamp = core.last.stamp_ns if core.last is not None else 0
+        self._diag_pub.publish(convert.diagnostics(stamp, statuses))
+
+    def _diagnostic_statuses(self, core: HalCore) -> list[tuple[str, int, str, dict[str, object]]]:
+        out: list[tuple[str, int, str, dict[str, object]]] = []
+        loop: dict[str, object] = {
+            "clock": self._mode.value,
+            "backend": self._values["backend"],
+            "active": self._active,
+            "tick": core.tick,
+            "rate_hz_requested": self._values["rate_hz"],
+        }
+        level, message = _OK, "running" if self._active else "inactive"
+        if self._mode is ClockMode.REALTIME:
+            loop.update(self.loop_stats())
+            lat = list(self._latency_ns)
+            loop["latency_p50_ms"] = percentile(lat, 50) * 1e-6
+            loop["latency_p99_ms"] = percentile(lat, 99) * 1e-6
+            for j, n in self._misses.items():
+                loop[f"misses_{j}"] = n
+            if self._loop_error is not None:
+                level, message = _ERROR, f"realtime loop died: {self._loop_error!r}"
+        else:
+            elapsed = time.monotonic() - self._lockstep_started
+            loop["achieved_rate_hz"] = self._lockstep_ticks / elapsed if elapsed > 0 else math.nan
+            loop["stopped"] = self._stopped
+            if self._stopped:
+                level, message = _ERROR, "lockstep stopped: an answer did not come in time"
+        out.append((f"{topics.HARDWARE_NODE}: loop", level, message, loop))
+
+        frozen = core.feedback_frozen
+        out.append(
+            (
+                f"{topics.HARDWARE_NODE}: backend",
+                _ERROR if frozen else _OK,
+                "feedback frozen: the backend's readings stopped updating" if frozen else "ok",
+                {"backend": self._values["backend"], "feedback_frozen": frozen},
+            )
+        )
+        reasons = core.safety.fault_reasons()
+        for j in JOINTS:
+            bits = core.safety.status(j)
+            if core.last is not None:
+                bits = Status(core.last.joints[j].status)
+            faults = bits & LATCHED_FAULTS
+            names = [b.name for b in Status if bits & b and b.name]
+            values: dict[str, object] = {"status": "|".join(names) or "0", "status_bits": int(bits)}
+            values.update(core.safety.counters(j))
+            values["winding_temperature_model_K"] = core.safety.temperature(j)
+            values["current_limit_A"] = core.safety.current_limit(j)
+            for fault, why in reasons.get(j, {}).items():
+                values[f"reason_{fault}"] = why
+            if faults:
+                level = _ERROR
+                message = "latched: " + ", ".join(b.name or "" for b in Status if faults & b)
+            elif bits & (Status.FEEDBACK_FROZEN | Status.NOT_CALIBRATED):
+                level, message = (
+                    _WARN,
+                    ", ".join(
+                        b.name or ""
+                        for b in (Status.FEEDBACK_FROZEN, Status.NOT_CALIBRATED)
+                        if bits & b
+                    ),
+                )
+            else:
+                level, message = _OK, "ok"
+            out.append((f"{topics.HARDWARE_NODE}: {j}", level, message, values))
+        return out
+
+
+def main() -> None:
+    from exo_pantoe_control.common.node_main import run
+
+    run(HardwareNode)
+
+
+__all__ = ["HardwareNode", "main"]
