@@ -184,11 +184,6 @@ class SimBackend:
             plant.reset(start)
             if not self.free_limb and not locked:
                 plant.joint_velocity = self._intended(name, state)[1]
-            k_load = 0.0 if self.free_limb else self._stiffness[name]
-            if values["substeps"]:
-                plant.substeps = int(values["substeps"])
-            else:
-                plant.choose_substeps(1e-3, k_load)
             self.plants[name] = plant
             base = DEFAULT_SENSORS[name]
             sensor_params = SensorParams(
@@ -200,9 +195,21 @@ class SimBackend:
                 noise_scale=float(values["noise_scale"]),
             )
             self.sensors[name] = JointSensors(joint, sensor_params, seed + 101 + n)
+        self._substep_dt = 0.0
+        self._choose_substeps(1e-3)
         self._configured = True
         self._closed = False
         self._sample(None)
+
+    def _choose_substeps(self, dt: float) -> None:
+        """Substeps for this write interval (fixed by `substeps`, else from the plant's
+        frequency bound); redone only when dt changes."""
+        for name, plant in self.plants.items():
+            if self.values["substeps"]:
+                plant.substeps = int(self.values["substeps"])
+            else:
+                plant.choose_substeps(dt, 0.0 if self.free_limb else self._stiffness[name])
+        self._substep_dt = dt
 
     def read(self) -> Feedback:
         self._require()
@@ -212,6 +219,8 @@ class SimBackend:
         self._require()
         if not (isinstance(dt, int | float) and math.isfinite(dt) and 0.0 < dt <= 0.1):
             raise BackendError(f"write: dt must be in (0, 0.1] s, got {dt!r}")
+        if dt != self._substep_dt:
+            self._choose_substeps(dt)
         state = self._state
         for name in JOINTS:
             cmd = commands.get(name)

@@ -167,6 +167,7 @@ class SeaPlant:
         self._tau_th = m.thermal_time_constant
         self._rth = m.thermal_resistance
         self.substeps = 1
+        self.iterations = 3  # force evaluations per substep (implicit-midpoint fixed point)
         # state
         self.motor_angle = 0.0  # [rad], true (no encoder offset)
         self.motor_velocity = 0.0  # [rad/s]
@@ -242,6 +243,7 @@ class SeaPlant:
     def step(self, current: float | None, dt: float, load: JointLoad = FREE_LIMB) -> None:
         """Hold the current set-point (None = open circuit) for dt seconds."""
         n = self.substeps
+        iters = self.iterations
         h = dt / n
         hh = 0.5 * h
         # constants into locals (attribute look-ups dominate CPython's cost here)
@@ -263,7 +265,7 @@ class SeaPlant:
         stop_hi = self._stop_hi
         ks = self.options.stop_stiffness
         bs = self.options.stop_damping
-        g0, g1, g2, g3, g4 = self._g
+        g0, g1, g2, _rest, g4 = self._g
         ankle = self._ankle
         nut_lo = self._nut_lo
         nut_hi = self._nut_hi
@@ -271,6 +273,10 @@ class SeaPlant:
         c_end = self._c_end
         Kl, Bl, th_ref, w_ref, tau_ff = load
         th_ref += hh * w_ref  # the reference moves on at its velocity over the write
+        F = q_m = tau_dev = f_applied = cap = cap_screw = tau_static = damp = 0.0
+        bm = b
+        wm1 = wm = self.motor_velocity
+        wj1 = wj = self.joint_velocity
         dth_ref = h * w_ref
         # bridge
         enabled = current is not None
@@ -283,6 +289,8 @@ class SeaPlant:
         i_prev = self.current
         i0 = i_prev
         e_spring0 = self._energy(qj, qm)
+        xval = self._deflection
+        x0 = xval(qj, ratio * qm)
         ke0 = 0.5 * J * wm * wm
 
         copper = em = fric = screw = work = vsum = isum = losses = tload = tdev = 0.0
@@ -299,84 +307,109 @@ class SeaPlant:
                 i = -(emf + self._vdiode) / R
             else:
                 i = 0.0
-            # drift
-            qm_h = qm + hh * wm
-            qj_h = qj + hh * wj
-            nut = ratio * qm_h
-            if ankle:
-                L = g2 + nut
-                phi = qj_h + g1
-                c = math.cos(phi)
-                Lc = math.sqrt(g0 * g0 + L * L - 2.0 * g0 * L * c)
-                x = Lc - g3
-                dx_dth = g0 * L * math.sin(phi) / Lc
-                dx_dm = (L - g0 * c) / Lc * ratio
-            else:
-                beta = g1 + qj_h
-                cb = math.cos(beta)
-                sb = math.sin(beta)
-                a = g2 + nut
-                ddx = g0 * cb + a
-                ddy = g0 * sb - g4
-                ell = math.sqrt(ddx * ddx + ddy * ddy)
-                x = ell - g3
-                dx_dth = g0 * (-a * sb - g4 * cb) / ell
-                dx_dm = ddx / ell * ratio
-            F = 0.0 if (tension_only and x < 0.0) else k * x
-            q_m = -F * dx_dm  # spring torque on the rotor through an ideal screw
-            tau_dev = -F * dx_dth  # device torque on the joint
-            # ball-screw end stops (elastic on the rotor side, damped): rarely engaged
-            bm = b
-            q_end = 0.0
-            if nut < nut_lo:
-                q_end = k_end * (nut_lo - nut) / ratio
-                bm = b + c_end
-            elif nut > nut_hi:
-                q_end = k_end * (nut_hi - nut) / ratio
-                bm = b + c_end
-            # kick: rotor with viscous friction at the midpoint velocity, implicit Coulomb
-            A = J + hh * bm
-            B = J * wm + h * (kt * i + q_m + q_end - 0.5 * bm * wm)
-            s = 1.0 if B > 0.0 else -1.0
-            cap_screw = (back_loss if s * q_m > 0.0 else fwd_loss) * abs(q_m)
-            cap = fc + cap_screw
-            if abs(B) <= h * cap:
-                wm1 = 0.0
-                f_applied = B / h
-            else:
-                wm1 = (B - h * cap * s) / A
-                f_applied = cap * s
+            # Implicit midpoint: forces at the midpoint of the substep, found by fixed-point
+            # iteration from the explicit (Verlet) guess; the last pass books the work.
+            wm1 = wm
+            wj1 = wj
+            for _it in range(iters):
+                dqm = 0.5 * h * (wm + wm1)  # displacement over the substep (current guess)
+                dqj = 0.5 * h * (wj + wj1)
+                qm_h = qm + 0.5 * dqm
+                qj_h = qj + 0.5 * dqj
+                nut = ratio * qm_h
+                if ankle:
+                    L = g2 + nut
+                    phi = qj_h + g1
+                    c = math.cos(phi)
+                    Lc = math.sqrt(g0 * g0 + L * L - 2.0 * g0 * L * c)
+                    dx_dth = g0 * L * math.sin(phi) / Lc
+                    dx_dm = (L - g0 * c) / Lc * ratio
+                else:
+                    beta = g1 + qj_h
+                    cb = math.cos(beta)
+                    sb = math.sin(beta)
+                    a = g2 + nut
+                    ddx = g0 * cb + a
+                    ell = math.sqrt(ddx * ddx + (g0 * sb - g4) ** 2)
+                    dx_dth = g0 * (-a * sb - g4 * cb) / ell
+                    dx_dm = ddx / ell * ratio
+                # Discrete gradient (Gonzalez): with x0, x1 the exact deflections at the ends
+                # of the substep, F = (P(x1) - P(x0)) / (x1 - x0) and the gradient corrected
+                # so that grad . dq = x1 - x0; then the spring's work on rotor and joint is
+                # exactly its loss of energy, across the slack/taut kink too.
+                x1 = xval(qj + dqj, ratio * (qm + dqm))
+                dx = x1 - x0
+                nq = dqm * dqm + dqj * dqj
+                if nq > 1e-30:
+                    corr = (dx - dx_dth * dqj - dx_dm * dqm) / nq
+                    dx_dth += corr * dqj
+                    dx_dm += corr * dqm
+                if not tension_only or (x0 >= 0.0 and x1 >= 0.0):
+                    F = 0.5 * k * (x0 + x1)
+                elif x0 <= 0.0 and x1 <= 0.0:
+                    F = 0.0
+                else:
+                    xp = x0 if x0 > x1 else x1
+                    F = 0.5 * k * xp * xp / abs(dx)
+                q_m = -F * dx_dm  # spring torque on the rotor through an ideal screw
+                tau_dev = -F * dx_dth  # device torque on the joint
+                # ball-screw end stops (elastic on the rotor side, damped): rarely engaged.
+                # Discrete gradient between the exact nut positions at the substep's ends.
+                bm = b
+                q_end = 0.0
+                n0 = ratio * qm
+                n1 = 2.0 * nut - n0
+                if n0 < nut_lo or n1 < nut_lo or n0 > nut_hi or n1 > nut_hi:
+                    bm = b + c_end
+                    dn = n1 - n0
+                    if abs(dn) > 1e-15:
+                        q_end = -(self._end_energy(n1) - self._end_energy(n0)) / dn * ratio
+                    elif nut < nut_lo:
+                        q_end = k_end * (nut_lo - nut) / ratio
+                    else:
+                        q_end = k_end * (nut_hi - nut) / ratio
+                # rotor: viscous friction at the mean velocity, implicit Coulomb (stiction)
+                A = J + hh * bm
+                B = J * wm + h * (kt * i + q_m + q_end - 0.5 * bm * wm)
+                sgn = 1.0 if B > 0.0 else -1.0
+                cap_screw = (back_loss if sgn * q_m > 0.0 else fwd_loss) * abs(q_m)
+                cap = fc + cap_screw
+                if abs(B) <= h * cap:
+                    wm1 = 0.0
+                    f_applied = B / h
+                else:
+                    wm1 = (B - h * cap * sgn) / A
+                    f_applied = cap * sgn
+                # joint: load damping and stop damping at the mean velocity (implicit)
+                if locked:
+                    wj1 = 0.0
+                    tau_static = 0.0
+                    damp = 0.0
+                else:
+                    tau_static = tau_ff + Kl * (th_ref - qj_h) + Bl * w_ref
+                    damp = Bl
+                    if qj_h < stop_lo:
+                        tau_static += ks * (stop_lo - qj_h)
+                        damp += bs
+                    elif qj_h > stop_hi:
+                        tau_static += ks * (stop_hi - qj_h)
+                        damp += bs
+                    wj1 = (I * wj + h * (tau_dev + tau_static - 0.5 * damp * wj)) / (I + hh * damp)
+            th_ref += dth_ref
             wm_avg = 0.5 * (wm + wm1)
+            wj_avg = 0.5 * (wj + wj1)
             if cap > 0.0:
                 screw_part = f_applied * cap_screw / cap
                 screw += h * screw_part * wm_avg
                 fric += h * (f_applied - screw_part) * wm_avg
             fric += h * bm * wm_avg * wm_avg
             em += h * kt * i * wm_avg
-            # kick: joint
-            if locked:
-                wj1 = 0.0
-                wj_avg = 0.0
-                tau_l = 0.0
-            else:
-                tau_static = tau_ff + Kl * (th_ref - qj_h) + Bl * w_ref
-                th_ref += dth_ref
-                damp = Bl
-                if qj_h < stop_lo:
-                    tau_static += ks * (stop_lo - qj_h)
-                    damp += bs
-                elif qj_h > stop_hi:
-                    tau_static += ks * (stop_hi - qj_h)
-                    damp += bs
-                wj1 = (I * wj + h * (tau_dev + tau_static - 0.5 * damp * wj)) / (I + hh * damp)
-                wj_avg = 0.5 * (wj + wj1)
-                tau_l = tau_static - damp * wj_avg
             work += h * tau_dev * wj_avg
-            tload += tau_l
+            tload += tau_static - damp * wj_avg
             tdev += tau_dev
-            # drift
-            qm = qm_h + hh * wm1
-            qj = qj_h + hh * wj1
+            qm += h * wm_avg
+            qj += h * wj_avg
+            x0 = xval(qj, ratio * qm)
             wm = wm1
             wj = wj1
             # electrical books of this substep
@@ -413,13 +446,26 @@ class SeaPlant:
             -dt / self._tau_th
         )
 
+    def _deflection(self, qj: float, nut: float) -> float:
+        """Spring deflection for joint angle and nut position [m] (value only)."""
+        g0, g1, g2, g3, g4 = self._g
+        if self._ankle:
+            L = g2 + nut
+            return math.sqrt(g0 * g0 + L * L - 2.0 * g0 * L * math.cos(qj + g1)) - g3
+        beta = g1 + qj
+        return math.hypot(g0 * math.cos(beta) + g2 + nut, g0 * math.sin(beta) - g4) - g3
+
     def _energy(self, qj: float, qm: float) -> float:
         """Elastic energy: the spring plus the ball-screw end stop if it is engaged."""
         nut = self._ratio * qm
         x = self.joint.linkage.partials(qj, nut)[0]
         e = 0.0 if (self._tension_only and x < 0.0) else 0.5 * self._k * x * x
+        return e + self._end_energy(nut)
+
+    def _end_energy(self, nut: float) -> float:
+        """Energy in the ball-screw end stops at this nut position [J]."""
         if nut < self._nut_lo:
-            e += 0.5 * self.options.end_stop_stiffness * (self._nut_lo - nut) ** 2
-        elif nut > self._nut_hi:
-            e += 0.5 * self.options.end_stop_stiffness * (nut - self._nut_hi) ** 2
-        return e
+            return 0.5 * self.options.end_stop_stiffness * (self._nut_lo - nut) ** 2
+        if nut > self._nut_hi:
+            return 0.5 * self.options.end_stop_stiffness * (nut - self._nut_hi) ** 2
+        return 0.0

@@ -1,0 +1,171 @@
+"""The `sim` backend: configuration errors, raw readings with offsets, the wearer coupling,
+rigid plate, free limb, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from exo_pantoe_control.hardware.backend import BackendError, JointCommand, load_backend
+from exo_pantoe_sim.backend import SimBackend
+from exo_pantoe_sim.sensors import DEFAULT_SENSORS
+
+DT = 1e-3
+OPEN = {"ankle": JointCommand(None), "toe": JointCommand(None)}
+
+
+def _run(params: dict, ticks: int, commands=OPEN) -> SimBackend:
+    b = SimBackend()
+    b.configure(params)
+    for _ in range(ticks):
+        b.write(commands, DT)
+    return b
+
+
+def test_entry_point_loads_the_sim_backend() -> None:
+    backend = load_backend("sim")
+    assert isinstance(backend, SimBackend)
+    assert backend.name == "sim"
+
+
+@pytest.mark.parametrize(
+    ("params", "match"),
+    [
+        ({"speed": 5.0}, r"speed: 5\.0 is outside the allowed range \[0\.4, 2\]"),
+        ({"seed": -1}, r"seed: -1 is outside the allowed range"),
+        ({"noise_scale": "high"}, r"noise_scale: expected float"),
+        ({"sensor_set": "camera"}, r"sensor_set: 'camera' is not one of"),
+        ({"rigid_plate": 1}, r"rigid_plate: expected true or false"),
+        ({"warp_drive": True}, r"unknown parameter\(s\) \['warp_drive'\]"),
+        ({"device.ankle.spring_stiffness": 1.0}, r"ankle\.spring_stiffness must be in"),
+        ({"speed_schedule": [0.0, 1.0, 5.0]}, r"speed_schedule"),
+        ({"speed_schedule": [0.0, 1.0, 5.0, 9.0]}, r"speed_schedule\[1\] speed must be in"),
+    ],
+)
+def test_bad_parameters_name_the_field(params: dict, match: str) -> None:
+    with pytest.raises(BackendError, match=match):
+        SimBackend().configure(params)
+
+
+def test_read_is_idempotent_and_does_not_advance_time() -> None:
+    b = _run({"seed": 1}, 10)
+    first = b.read()
+    assert first.time == pytest.approx(10 * DT)
+    assert b.read() is first
+    b.write(OPEN, DT)
+    assert b.read().time == pytest.approx(11 * DT)
+
+
+def test_raw_readings_carry_the_sensor_offsets() -> None:
+    b = _run({"seed": 1, "noise_scale": 0.0}, 50)
+    fb = b.read()
+    for name in ("ankle", "toe"):
+        plant = b.plant(name)
+        raw = fb.joints[name]
+        offsets = DEFAULT_SENSORS[name]
+        joint = plant.joint
+        true_counts = math.floor(plant.motor_angle * joint.counts_per_rev / (2 * math.pi))
+        assert raw.encoder_counts - offsets.encoder_offset_counts == true_counts
+        assert raw.spring_deflection - offsets.deflection_offset == pytest.approx(
+            plant.spring_deflection(), abs=joint.deflection_resolution
+        )
+        assert raw.motor_current == pytest.approx(offsets.current_offset, abs=1e-12)  # open
+        assert raw.bus_voltage == 24.0
+
+
+def test_noise_is_seeded_and_scaled() -> None:
+    a = _run({"seed": 5}, 30).read()
+    b = _run({"seed": 5}, 30).read()
+    c = _run({"seed": 6}, 30).read()
+    assert a == b
+    assert a.joints["ankle"].motor_current != c.joints["ankle"].motor_current
+
+
+def test_wearer_load_is_the_wearers_joint_torque() -> None:
+    b = SimBackend()
+    b.configure({"seed": 3})
+    for _ in range(137):
+        b.write(OPEN, DT)
+    state = b.wearer.state(b.time)
+    for name in ("ankle", "toe"):
+        load = b._load(name, state)
+        for angle, velocity in ((0.1, 0.0), (-0.2, 1.5), (0.4, -3.0)):
+            from_load = (
+                load.torque
+                + load.stiffness * (load.angle_ref - angle)
+                + load.damping * (load.velocity_ref - velocity)
+            )
+            expected = b.wearer.joint_torque(name, angle, velocity, state, inertia=b.inertia[name])
+            assert from_load == pytest.approx(expected, rel=1e-12, abs=1e-12)
+
+
+def test_transparent_device_lets_the_wearer_walk() -> None:
+    """Open circuit: the ankle back-drives the screw, Spring 2 goes slack: the joints follow
+    the intended trajectories closely over a stride."""
+    b = SimBackend()
+    b.configure({"seed": 4})
+    worst = {"ankle": 0.0, "toe": 0.0}
+    for _ in range(1100):
+        b.write(OPEN, DT)
+        gt = b.read().ground_truth
+        assert gt is not None
+        worst["ankle"] = max(worst["ankle"], abs(gt.ankle_angle - gt.ankle_angle_intended))
+        worst["toe"] = max(worst["toe"], abs(gt.toe_angle - gt.toe_angle_intended))
+    assert worst["ankle"] < math.radians(3.0)
+    assert worst["toe"] < math.radians(3.0)
+    assert worst["ankle"] > 0.0  # the device's friction and rotor inertia are felt
+
+
+def test_rigid_plate_holds_the_toe_at_zero() -> None:
+    b = _run(
+        {"seed": 2, "rigid_plate": True},
+        800,
+        {"ankle": JointCommand(None), "toe": JointCommand(-1.0)},
+    )
+    gt = b.read().ground_truth
+    assert gt is not None
+    assert gt.toe_angle == 0.0
+    assert abs(gt.toe_angle_intended) > 0.0
+
+
+def test_free_limb_has_no_wearer() -> None:
+    b = _run({"seed": 2, "free_limb": True}, 300)
+    gt = b.read().ground_truth
+    assert gt is not None
+    assert gt.ankle_wearer_torque == 0.0
+    assert b.plant("ankle").joint_angle == pytest.approx(0.0, abs=1e-9)
+
+
+def test_self_locking_option_reaches_the_plants() -> None:
+    b = SimBackend()
+    b.configure({"self_locking": True})
+    assert b.plant("ankle").joint.self_locking
+    assert b.plant("toe").joint.backward_efficiency == 0.0
+    b.configure({})
+    assert not b.plant("ankle").joint.self_locking
+
+
+def test_device_overrides_reach_the_plant() -> None:
+    b = SimBackend()
+    b.configure({"device.ankle.spring_stiffness": 2.0e4})
+    assert b.plant("ankle").joint.spring_stiffness == 2.0e4
+
+
+def test_write_refuses_bad_dt_and_use_before_configure() -> None:
+    b = SimBackend()
+    with pytest.raises(BackendError, match="configure"):
+        b.read()
+    b.configure({})
+    with pytest.raises(BackendError, match=r"dt must be in \(0, 0\.1\]"):
+        b.write(OPEN, 0.0)
+
+
+def test_a_changed_dt_rechooses_substeps_and_stays_finite() -> None:
+    b = SimBackend()
+    b.configure({"seed": 1})
+    for _ in range(50):
+        b.write({"ankle": JointCommand(2.0), "toe": JointCommand(-0.5)}, 0.01)
+    fb = b.read()
+    assert all(math.isfinite(r.spring_deflection) for r in fb.joints.values())
+    assert b.plant("toe").substeps > 5
