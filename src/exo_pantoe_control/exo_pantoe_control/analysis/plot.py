@@ -40,6 +40,7 @@ def bar_chart(results: Sequence[BagEnergy], path: Path) -> None:
                 yerr=[s[1] for s in stats],
                 capsize=3,
                 label=f"{r.name} (n={je.n_strides})",
+                color=f"C{i}",  # one colour per bag in every panel
             )
         ax.axhline(0.0, color="black", linewidth=0.6)
         ax.set_xticks(x, [label for _, label in SHOWN], rotation=20)
