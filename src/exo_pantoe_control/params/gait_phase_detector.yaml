@@ -21,6 +21,8 @@ gait_phase_detector:
     angle_filter_hz: 15.0      # low-pass of the ankle angle [Hz]
     ff_angle_margin: 0.01      # load_cell FF: turn back from the loading plantarflexion peak [rad]
     ho_rise_fraction: 0.5      # no heel signal: HO at this share of the climb out of the MS valley
+    fallback_ms_percent: 30.0  # no valley found: MS at this % of the stride
+    fallback_ho_percent: 39.0  # no heel signal and no valley: HO at this % of the stride
     extrapolate_onset: true    # back-date HS/FF to the extrapolated load onset
     confirm_time: 0.002        # a crossing must persist this long [s]
     min_phase_fraction: 0.03   # minimum time in a stance phase [stride fraction]

@@ -87,6 +87,9 @@ FIELD_NAMES = {
     "ankle_angle": "ankle_angle",
 }
 NO_HS_YET = "no heel strike yet"
+FALLBACK_SLACK_PERCENT = 8.0  # wait this much past the normative time before falling back
+BASELINE_TAU = 0.05  # [s] averaging of the unloaded (swing) foot load
+BASELINE_LIMIT_BW = 0.03  # the swing baseline is never taken above this [BW]
 
 
 def fault_kind(reason: str) -> str:
@@ -120,6 +123,8 @@ class GaitPhaseDetector:
             for ch in self._channels
         }
         self._seen: set[str] = set()
+        self._baseline = 0.0
+        self._t_base = -math.inf
         self.counts = DetectorCounts()
         self._strides: deque[float] = deque(maxlen=params.stride_average_count)
         self._t_prev = NAN
@@ -226,7 +231,14 @@ class GaitPhaseDetector:
             self._forefoot.update(t, s.forefoot)
         else:
             load = s.vertical_load
-        self._contact.update(t, load)
+        # Contact is judged against the load seen in swing: clipped FSR noise, a residual zero
+        # offset or drift would otherwise sit on the (low) toe-off threshold.
+        if (self.phase is Phase.SWING or self.phase is Phase.UNKNOWN) and not self._contact.state:
+            a = 1.0 - math.exp(-(t - self._t_base) / BASELINE_TAU) if self._t_base < t else 1.0
+            lim = BASELINE_LIMIT_BW * self.p.body_weight
+            self._baseline = min(lim, max(-lim, self._baseline + a * (load - self._baseline)))
+        self._t_base = t
+        self._contact.update(t, load - self._baseline)
         self._load.update(t, load)
         if not math.isnan(s.ankle_angle):
             self._ankle.update(t, s.ankle_angle)
@@ -261,6 +273,9 @@ class GaitPhaseDetector:
             self._recover_from = None
 
     # ---- the state machine -------------------------------------------------------------
+    def _cycle(self, t: float) -> float:
+        return 100.0 * (t - self._t_hs) / self.stride_time
+
     def _min_phase(self) -> float:
         return max(self.p.min_phase_time, self.p.min_phase_fraction * self.stride_time)
 
@@ -328,6 +343,7 @@ class GaitPhaseDetector:
         self._track_ankle(t)
         if since < self._min_phase():
             return
+        heel_silent = fsr and not self._heel_seen
         if self.phase is Phase.LOADING:
             if fsr:
                 if self._forefoot.state:
@@ -349,9 +365,24 @@ class GaitPhaseDetector:
                 stamp = self._valley_t - self._load.delay if self._descending else t
                 self._emit(Event.MS, stamp, t, "ms_at_heel_off")
                 self._emit(Event.HO, self._heel_off_time(fsr, t), t, "")
-        elif self.phase is Phase.TERMINAL_STANCE and self._heel_off(fsr):
-            fallback = "" if (not fsr or self._heel_seen) else "ho_from_load"
-            self._emit(Event.HO, self._heel_off_time(fsr, t), t, fallback)
+            elif (
+                heel_silent
+                and self._cycle(t) >= self.p.fallback_ms_percent + FALLBACK_SLACK_PERCENT
+            ):
+                # No valley at all (a heel sensor that reads nothing takes the heel's share
+                # out of the load): keep the phases going at the normative timing.
+                stamp = self._t_hs + self.p.fallback_ms_percent / 100.0 * self.stride_time
+                self._emit(Event.MS, stamp, t, "ms_from_cycle")
+        elif self.phase is Phase.TERMINAL_STANCE:
+            if self._heel_off(fsr):
+                fallback = "" if (not fsr or self._heel_seen) else "ho_from_load"
+                self._emit(Event.HO, self._heel_off_time(fsr, t), t, fallback)
+            elif (
+                heel_silent
+                and self._cycle(t) >= self.p.fallback_ho_percent + FALLBACK_SLACK_PERCENT
+            ):
+                stamp = self._t_hs + self.p.fallback_ho_percent / 100.0 * self.stride_time
+                self._emit(Event.HO, stamp, t, "ho_from_cycle")
 
     # ---- MS: valley of the vertical load between its two peaks --------------------------
     def _margin(self) -> float:

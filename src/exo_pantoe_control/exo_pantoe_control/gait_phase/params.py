@@ -18,7 +18,7 @@ G = 9.80665  # standard gravity [m/s^2]
 SENSOR_SETS: tuple[str, ...] = ("fsr3", "load_cell")
 
 SPECS: tuple[ParamSpec, ...] = (
-    ParamSpec("body_mass", 70.0, "wearer's body mass [kg]", 20.0, 250.0),
+    ParamSpec("body_mass", 75.0, "wearer's body mass [kg]", 20.0, 250.0),
     ParamSpec(
         "sensor_set",
         "fsr3",
@@ -60,6 +60,20 @@ SPECS: tuple[ParamSpec, ...] = (
         " peak to the MS valley",
         0.05,
         1.0,
+    ),
+    ParamSpec(
+        "fallback_ms_percent",
+        30.0,
+        "no valley found: MS at this point of the stride (S1 normative ~30 %) [%]",
+        5.0,
+        60.0,
+    ),
+    ParamSpec(
+        "fallback_ho_percent",
+        39.0,
+        "no heel signal and no valley: HO at this point of the stride (S1 ~39 %) [%]",
+        5.0,
+        60.0,
     ),
     ParamSpec(
         "extrapolate_onset",
@@ -135,7 +149,7 @@ SPECS: tuple[ParamSpec, ...] = (
 
 @dataclass(frozen=True)
 class DetectorParams:
-    body_mass: float = 70.0
+    body_mass: float = 75.0
     sensor_set: str = "fsr3"
     contact_on_bw: float = 0.05
     contact_off_bw: float = 0.01
@@ -148,6 +162,8 @@ class DetectorParams:
     angle_filter_hz: float = 15.0
     ff_angle_margin: float = 0.01
     ho_rise_fraction: float = 0.5
+    fallback_ms_percent: float = 30.0
+    fallback_ho_percent: float = 39.0
     extrapolate_onset: bool = True
     confirm_time: float = 0.002
     min_phase_fraction: float = 0.03
@@ -207,6 +223,7 @@ def check(values: Mapping[str, Any]) -> list[str]:
         ("heel_off_bw", "heel_on_bw"),
         ("forefoot_off_bw", "forefoot_on_bw"),
         ("min_stride_time", "max_stride_time"),
+        ("fallback_ms_percent", "fallback_ho_percent"),
     )
     for lo, hi in pairs:
         if lo in values and hi in values and values[lo] >= values[hi]:
