@@ -58,7 +58,7 @@ TOE_TABLE: dict[str, tuple[float, float, float, float]] = {
 # Joint-specific defaults of the scalar parameters: (ankle, toe).
 _JOINT_DEFAULTS: dict[str, tuple[float, float]] = {
     "assistance": (0.1, 1.0),
-    "torque_limit": (40.0, 10.0),
+    "torque_limit": (20.0, 3.0),
     "force_loop.kp": (0.02, 0.02),
     "force_loop.ki": (1.0, 1.0),
     "force_loop.kd": (0.0012, 0.0012),
@@ -81,7 +81,7 @@ def specs(joint: str) -> list[ParamSpec]:
         ParamSpec(
             "clock",
             "realtime",
-            "realtime | lockstep",
+            "clock mode",
             choices=("realtime", "lockstep"),
             read_only=True,
         ),
