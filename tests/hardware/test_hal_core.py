@@ -90,6 +90,17 @@ def test_calibration_removes_offsets_and_round_trips(tmp_path: Path) -> None:
     assert loaded.calibrated
 
 
+def test_calibration_at_a_known_pose() -> None:
+    c = core(encoder_offset=-777)
+    backend = c.backend
+    assert isinstance(backend, ScriptedBackend)
+    pose = math.radians(12.0)
+    backend.set_joint_angle("ankle", pose)
+    c.calibrate({"ankle": pose, "toe": 0.0})
+    assert c.calibration.offsets["ankle"].encoder_counts == -777
+    assert c.sample().joints["ankle"].joint_angle == pytest.approx(pose, abs=2e-3)
+
+
 def test_bad_calibration_file_names_the_problem(tmp_path: Path) -> None:
     path = tmp_path / "cal.yaml"
     path.write_text("format: exo_pantoe calibration v1\noffsets: {ankle: {}}\n")

@@ -1,8 +1,9 @@
 """Encoder and spring-sensor zero offsets: measured by the calibrate service, stored as YAML.
 
-Calibration is done with each joint at its zero pose (ankle neutral, toe flat), the motors
-open-circuit and the springs unloaded: the raw readings then *are* the offsets. Calibrated value
-= raw - offset.
+Calibration is done with the motors open-circuit and the springs unloaded, each joint at a
+known pose (by default the zero pose: ankle neutral, toe flat): the raw deflection then *is* the
+spring-sensor offset, and the encoder offset is the raw count minus the count the device
+description gives for that pose. Calibrated value = raw - offset.
 """
 
 from __future__ import annotations
@@ -51,10 +52,19 @@ class Calibration:
             raw.spring_deflection - off.spring_deflection,
         )
 
-    def zero(self, readings: Mapping[str, RawJointReading]) -> None:
-        """Take the present raw readings as the zero of every joint."""
+    def zero(
+        self,
+        readings: Mapping[str, RawJointReading],
+        pose_counts: Mapping[str, int] | None = None,
+    ) -> None:
+        """Offsets from the present raw readings, springs unloaded. `pose_counts`: the
+        calibrated encoder count each joint's present pose should read (0 = the zero pose)."""
+        pose = pose_counts or {}
         self.offsets = {
-            j: Offsets(int(readings[j].encoder_counts), float(readings[j].spring_deflection))
+            j: Offsets(
+                int(readings[j].encoder_counts) - int(pose.get(j, 0)),
+                float(readings[j].spring_deflection),
+            )
             for j in self.joints
         }
         self.calibrated = True

@@ -215,10 +215,16 @@ class HalCore:
         return outcomes
 
     # ---- services -----------------------------------------------------------------------
-    def calibrate(self) -> Calibration:
-        """Zero the encoder and spring-sensor offsets on the present raw readings."""
+    def calibrate(self, pose: Mapping[str, float] | None = None) -> Calibration:
+        """Measure the encoder and spring-sensor offsets on the present raw readings, with the
+        springs unloaded and each joint at `pose` [rad] (default 0: the zero pose)."""
         fb = self.backend.read()
-        self.calibration.zero(fb.joints)
+        counts: dict[str, int] = {}
+        for name, angle in (pose or {}).items():
+            desc = self.device.joint(name)
+            motor_angle = desc.motor_angle_for_nut(desc.nut_for_zero_deflection(angle))
+            counts[name] = round(motor_angle * desc.counts_per_rev / (2.0 * math.pi))
+        self.calibration.zero(fb.joints, counts)
         self._prev_deflection.clear()
         return self.calibration
 

@@ -42,6 +42,7 @@ from exo_pantoe_control.common.qos import (
     LATCHED_QOS,
     STATE_QOS,
 )
+from exo_pantoe_control.device import DEVICE, DeviceError
 from exo_pantoe_control.hardware import convert
 from exo_pantoe_control.hardware.backend import JOINTS, Backend, BackendError, load_backend
 from exo_pantoe_control.hardware.calibration import Calibration
@@ -160,8 +161,6 @@ class HardwareNode(Node):
             self.get_logger().error(f"configure refused: {exc}")
             backend.close()
             return FAILURE
-        from exo_pantoe_control.device import DEVICE
-
         try:
             core = HalCore(
                 backend,
@@ -461,7 +460,12 @@ class HardwareNode(Node):
                     "(deactivate or e-stop first), joints at zero, springs unloaded"
                 )
                 return response
-            cal = core.calibrate()
+            pose = dict(zip(JOINTS, self.get_parameter("calibration_pose").value, strict=True))
+            try:
+                cal = core.calibrate(pose)
+            except DeviceError as exc:
+                response.success, response.message = False, f"calibration_pose: {exc}"
+                return response
             path = self._values.get("calibration_file", "")
             stored = ""
             if path:

@@ -57,6 +57,12 @@ SPECS: tuple[ParamSpec, ...] = (
         "written by the calibrate service; empty = not stored",
         read_only=True,
     ),
+    ParamSpec(
+        "calibration_pose",
+        [0.0, 0.0],
+        "[ankle, toe] joint angles [rad] at which the calibrate service is called (springs "
+        "unloaded, motors open-circuit); [0, 0] = ankle neutral, toe flat",
+    ),
     ParamSpec("diagnostics_rate_hz", 2.0, "/diagnostics publication rate [Hz]", min=1.0, max=10.0),
     ParamSpec(
         "realtime_priority",
@@ -84,6 +90,19 @@ def cross_check(values: Mapping[str, Any]) -> list[str]:
     expected = list(values.get("expected_commands", []))
     if len(set(expected)) != len(expected):
         errors.append(f"expected_commands: {expected!r} names a joint twice")
+    pose = values.get("calibration_pose", [0.0, 0.0])
+    if len(pose) != len(JOINTS) or not all(isinstance(a, float) for a in pose):
+        errors.append(f"calibration_pose: {list(pose)!r} must be {len(JOINTS)} angles [rad]")
+    else:
+        from exo_pantoe_control.device import DEVICE
+
+        for joint, angle in zip(JOINTS, pose, strict=True):
+            desc = DEVICE.joint(joint)
+            if not desc.angle_min <= angle <= desc.angle_max:
+                errors.append(
+                    f"calibration_pose: {joint} {angle!r} rad is outside the allowed range "
+                    f"[{desc.angle_min:.4g}, {desc.angle_max:.4g}] rad"
+                )
     rate = values.get("rate_hz")
     timeout = values.get("command_timeout")
     if (
