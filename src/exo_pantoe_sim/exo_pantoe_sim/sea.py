@@ -265,7 +265,7 @@ class SeaPlant:
         stop_hi = self._stop_hi
         ks = self.options.stop_stiffness
         bs = self.options.stop_damping
-        g0, g1, g2, _rest, g4 = self._g
+        g0, g1, g2, x_rest, g4 = self._g
         ankle = self._ankle
         nut_lo = self._nut_lo
         nut_hi = self._nut_hi
@@ -289,8 +289,7 @@ class SeaPlant:
         i_prev = self.current
         i0 = i_prev
         e_spring0 = self._energy(qj, qm)
-        xval = self._deflection
-        x0 = xval(qj, ratio * qm)
+        x0 = self._deflection(qj, ratio * qm)
         ke0 = 0.5 * J * wm * wm
 
         copper = em = fric = screw = work = vsum = isum = losses = tload = tdev = 0.0
@@ -311,7 +310,9 @@ class SeaPlant:
             # iteration from the explicit (Verlet) guess; the last pass books the work.
             wm1 = wm
             wj1 = wj
-            for _it in range(iters):
+            for it in range(iters):
+                pm = wm1
+                pj = wj1
                 dqm = 0.5 * h * (wm + wm1)  # displacement over the substep (current guess)
                 dqj = 0.5 * h * (wj + wj1)
                 qm_h = qm + 0.5 * dqm
@@ -337,7 +338,15 @@ class SeaPlant:
                 # of the substep, F = (P(x1) - P(x0)) / (x1 - x0) and the gradient corrected
                 # so that grad . dq = x1 - x0; then the spring's work on rotor and joint is
                 # exactly its loss of energy, across the slack/taut kink too.
-                x1 = xval(qj + dqj, ratio * (qm + dqm))
+                q1j = qj + dqj
+                if ankle:
+                    L1 = g2 + ratio * (qm + dqm)
+                    x1 = math.sqrt(g0 * g0 + L1 * L1 - 2.0 * g0 * L1 * math.cos(q1j + g1)) - x_rest
+                else:
+                    b1 = g1 + q1j
+                    e1 = g0 * math.cos(b1) + g2 + ratio * (qm + dqm)
+                    f1 = g0 * math.sin(b1) - g4
+                    x1 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
                 dx = x1 - x0
                 nq = dqm * dqm + dqj * dqj
                 if nq > 1e-30:
@@ -395,6 +404,13 @@ class SeaPlant:
                         tau_static += ks * (stop_hi - qj_h)
                         damp += bs
                     wj1 = (I * wj + h * (tau_dev + tau_static - 0.5 * damp * wj)) / (I + hh * damp)
+                # converged: the guess moved the midpoint by < 0.1 % of the velocity change
+                if (
+                    it
+                    and abs(wm1 - pm) <= 1e-3 * abs(wm1 - wm) + 1e-9
+                    and abs(wj1 - pj) <= 1e-3 * abs(wj1 - wj) + 1e-9
+                ):
+                    break
             th_ref += dth_ref
             wm_avg = 0.5 * (wm + wm1)
             wj_avg = 0.5 * (wj + wj1)
@@ -409,7 +425,15 @@ class SeaPlant:
             tdev += tau_dev
             qm += h * wm_avg
             qj += h * wj_avg
-            x0 = xval(qj, ratio * qm)
+            # exact deflection at the substep's end: the next discrete gradient starts here
+            if ankle:
+                L1 = g2 + ratio * qm
+                x0 = math.sqrt(g0 * g0 + L1 * L1 - 2.0 * g0 * L1 * math.cos(qj + g1)) - x_rest
+            else:
+                b1 = g1 + qj
+                e1 = g0 * math.cos(b1) + g2 + ratio * qm
+                f1 = g0 * math.sin(b1) - g4
+                x0 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
             wm = wm1
             wj = wj1
             # electrical books of this substep
