@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import replace
 
@@ -61,7 +62,7 @@ def test_events_come_in_gait_order_and_phases_follow_them():
     _, outs, events = run(walk.samples)
     names = [e.event for e in events]
     assert names[0] is Event.HS
-    for a, b in zip(names, names[1:], strict=False):
+    for a, b in itertools.pairwise(names):
         assert b is NEXT_EVENT[PHASE_AFTER[a]]
     for o in outs:
         if o.events:
@@ -88,7 +89,7 @@ def test_heel_dropout_falls_back_and_says_so():
 def test_cadence_adapts_to_a_30_percent_change():
     times = [1.1] * 6 + [0.8] * 8 + [1.45] * 8
     walk = syn.walk(strides=len(times), stride_time=times, noise_bw=0.015, seed=5)
-    det, outs, events = run(walk.samples)
+    det, _outs, events = run(walk.samples)
     sc = score(events, walk.truth)
     assert all(s.false == 0 and s.missed == 0 for s in sc.values())
     assert det.stride_time == pytest.approx(1.45, abs=0.02)
@@ -100,7 +101,7 @@ def test_cycle_percent_rises_through_the_stride():
     known = [o for o in outs if o.phase is not Phase.UNKNOWN]
     assert all(0.0 <= o.cycle_percent <= 100.0 for o in known)
     late = [o for o in known if o.stride_count >= 3]
-    for a, b in zip(late, late[1:], strict=False):
+    for a, b in itertools.pairwise(late):
         if b.stride_count == a.stride_count:
             assert b.cycle_percent >= a.cycle_percent
     at_to = [o.cycle_percent for o in late if o.event_now is Event.TO]
@@ -127,8 +128,8 @@ def _walk_with(mutate, index_from, index_to):
 )
 def test_bad_input_goes_unknown_with_reason_then_recovers_at_next_heel_strike(mutate, reason):
     i0 = 3000  # about 2.7 s in: mid-way through the third stride
-    walk, samples = _walk_with(mutate, i0, i0 + 800)
-    det, outs, events = run(samples)
+    _walk, samples = _walk_with(mutate, i0, i0 + 800)
+    det, outs, _events = run(samples)
     bad = outs[i0 + 799]
     assert bad.phase is Phase.UNKNOWN
     assert reason in bad.reason

@@ -82,8 +82,9 @@ def cross_checks(values: dict[str, Any]) -> list[str]:
 
 
 class GaitPhaseDetectorNode(Node):
-    def __init__(self) -> None:
-        super().__init__(GAIT_PHASE_DETECTOR)
+    def __init__(self, **kwargs: Any) -> None:
+        """kwargs go to rclpy's Node (context, parameter_overrides: used by tests)."""
+        super().__init__(GAIT_PHASE_DETECTOR, **kwargs)
         cparams.declare(self, ALL_SPECS)
         cparams.install_validation(
             self,

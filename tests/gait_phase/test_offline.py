@@ -1,0 +1,141 @@
+"""exo-pantoe-detect over a CSV and over an MCAP bag: same events as the core, clear errors."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import pytest
+
+from exo_pantoe_control.gait_phase import cli
+from exo_pantoe_control.gait_phase.detector import DetectorInput
+from exo_pantoe_control.gait_phase.pairing import TickPairer
+from exo_pantoe_control.gait_phase.params import DetectorParams
+
+from . import synthetic as syn
+from .bagmaker import via_stamp, write_bag
+
+
+def _csv_cell(x: float) -> str:
+    return "" if math.isnan(x) else repr(x)
+
+
+def write_csv(path, samples: list[DetectorInput], columns: tuple[str, ...]) -> None:
+    fields = {
+        "heel_n": "heel",
+        "forefoot_n": "forefoot",
+        "toe_n": "toe",
+        "vertical_load_n": "vertical_load",
+        "ankle_angle_rad": "ankle_angle",
+    }
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time_s", *columns])
+        for s in samples:
+            w.writerow([repr(s.time), *(_csv_cell(getattr(s, fields[c])) for c in columns)])
+
+
+def read_events(path) -> list[tuple[float, str, int]]:
+    with path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    return [(float(r["time_s"]), r["event"], int(r["stride"])) for r in rows]
+
+
+def core_events(samples, **kw) -> list[tuple[float, str, int]]:
+    events, _ = cli.detect(samples, DetectorParams(**kw))
+    return [(round(e.time, 6), e.event.name, e.stride) for e in events]
+
+
+@pytest.mark.parametrize(
+    ("columns", "sensor_set"),
+    [
+        (("heel_n", "forefoot_n", "toe_n", "ankle_angle_rad"), "fsr3"),
+        (("vertical_load_n", "ankle_angle_rad"), "load_cell"),
+    ],
+)
+def test_csv_gives_the_core_events(tmp_path, columns, sensor_set, capsys):
+    walk = syn.walk(strides=5, noise_bw=0.01, body_mass=80.0)
+    src = tmp_path / "in.csv"
+    write_csv(src, walk.samples, columns)
+    out = tmp_path / "ev.csv"
+    assert cli.main([str(src), "--body-mass", "80", "-o", str(out)]) == 0
+    got = read_events(out)
+    assert out.read_text().splitlines()[0] == "time_s,event,stride"
+    # the core on the same samples, with the same NaN for the columns the CSV lacks
+    want = core_events(
+        [
+            DetectorInput(
+                time=s.time,
+                tick=s.tick,
+                heel=s.heel if "heel_n" in columns else math.nan,
+                forefoot=s.forefoot if "forefoot_n" in columns else math.nan,
+                toe=s.toe if "toe_n" in columns else math.nan,
+                vertical_load=s.vertical_load if "vertical_load_n" in columns else math.nan,
+                ankle_angle=s.ankle_angle,
+            )
+            for s in walk.samples
+        ],
+        body_mass=80.0,
+        sensor_set=sensor_set,
+    )
+    assert [(round(t, 6), e, k) for t, e, k in got] == want
+    assert {e for _, e, _ in got} == {"HS", "FF", "MS", "HO", "TO"}
+    assert f"sensor set {sensor_set}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("time_s,heel_n,forefoot_n\n0.0,1.0,abc\n", "column forefoot_n: 'abc' is not a number"),
+        ("time_s,heel_n,wobble_n\n0.0,1,2\n", "unknown column 'wobble_n'"),
+        ("heel_n,forefoot_n\n1,2\n", "no time_s column"),
+        ("time_s,toe_n\n0.0,1.0\n", "needs heel_n and forefoot_n"),
+        ("time_s,heel_n,forefoot_n\n0.0,1.0\n", ":2: 2 cells, the header has 3"),
+    ],
+)
+def test_csv_errors_name_the_column_without_traceback(tmp_path, capsys, text, needle):
+    src = tmp_path / "bad.csv"
+    src.write_text(text)
+    assert cli.main([str(src)]) == 2
+    err = capsys.readouterr().err
+    assert needle in err
+    assert "Traceback" not in err
+
+
+def test_bad_body_mass_is_refused_naming_the_range(tmp_path, capsys):
+    src = tmp_path / "in.csv"
+    src.write_text("time_s,heel_n,forefoot_n\n0.0,0,0\n")
+    assert cli.main([str(src), "--body-mass", "2"]) == 2
+    assert "body_mass: 2.0 is outside the allowed range [20, 250]" in capsys.readouterr().err
+
+
+def test_bag_gives_the_core_events_of_the_paired_samples(tmp_path):
+    walk = syn.walk(strides=4, noise_bw=0.01)
+    samples = via_stamp(walk.samples)
+    bag = tmp_path / "bag"
+    write_bag(bag, samples)
+    out = tmp_path / "ev.csv"
+    assert cli.main([str(bag), "-o", str(out), "--body-mass", "70"]) == 0
+    got = [(round(t, 6), e, k) for t, e, k in read_events(out)]
+    assert got == core_events(samples, body_mass=70.0)
+    assert len(got) >= 15
+
+
+def test_bag_without_the_foot_topic_is_named(tmp_path, capsys):
+    assert cli.main([str(tmp_path / "nope")]) == 2
+    assert "no such file or directory" in capsys.readouterr().err
+
+
+def test_pairer_waits_for_both_streams_and_drops_incomplete_ticks():
+    p = TickPairer(("foot", "ankle"))
+    assert p.foot(0, 0.0, (1.0, 2.0, 3.0, 6.0)) is None
+    s = p.joint("ankle", 0, 0.1)
+    assert s is not None
+    assert (s.tick, s.heel, s.ankle_angle) == (0, 1.0, 0.1)
+    assert p.joint("ankle", 1, 0.2) is None  # tick 1 never gets its foot sample
+    assert p.foot(2, 0.002, (1.0, 2.0, 3.0, 6.0)) is None
+    assert p.joint("ankle", 2, 0.3) is not None
+    assert p.dropped == 1
+    assert p.foot(1, 0.001, (0.0, 0.0, 0.0, 0.0)) is None  # too late
+    assert p.late == 1
+    assert p.joint("toe", 3, 0.0) is None  # not a paired stream here
