@@ -22,7 +22,11 @@ for p in (ROOT, ROOT / "src" / "exo_pantoe_control", ROOT / "src" / "exo_pantoe_
     if str(p) not in sys.path:
         sys.path.insert(0, str(p))
 
-from exo_pantoe_control.gait_phase.detector import DetectorInput, GaitPhaseDetector  # noqa: E402
+from exo_pantoe_control.gait_phase.detector import (  # noqa: E402
+    DetectedEvent,
+    DetectorInput,
+    GaitPhaseDetector,
+)
 from exo_pantoe_control.gait_phase.events import Event  # noqa: E402
 from exo_pantoe_control.gait_phase.params import DetectorParams  # noqa: E402
 from exo_pantoe_control.gait_phase.scoring import score  # noqa: E402
@@ -41,9 +45,11 @@ GOAL_MEDIAN = {Event.HS: 0.010, Event.TO: 0.010, Event.FF: 0.030, Event.MS: 0.03
 GOAL_P95 = {Event.HS: 0.020, Event.TO: 0.020}
 
 
-def run(samples: list[DetectorInput], sensor_set: str, body_mass: float) -> tuple[list, float]:
+def run(
+    samples: list[DetectorInput], sensor_set: str, body_mass: float
+) -> tuple[list[DetectedEvent], float]:
     det = GaitPhaseDetector(DetectorParams(sensor_set=sensor_set, body_mass=body_mass))
-    events = []
+    events: list[DetectedEvent] = []
     start = time.perf_counter()
     for s in samples:
         out = det.update(s)
@@ -68,7 +74,9 @@ def main() -> dict[str, float]:
     rows: list[tuple[str, dict[Event, dict[str, float]]]] = []
     costs: list[float] = []
     baseline: list[float] = []
-    cases = [(v, (), f"{v:.1f} m/s") for v in SPEEDS]
+    cases: list[tuple[float, tuple[tuple[float, float], ...], str]] = [
+        (v, (), f"{v:.1f} m/s") for v in SPEEDS
+    ]
     cases.append((1.1, SWING_SCHEDULE, "1.1+-30%"))
     for speed, schedule, label in cases:
         walk = simwalk.true_walk(STRIDES, speed=speed, schedule=schedule)

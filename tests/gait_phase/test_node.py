@@ -4,6 +4,7 @@ heartbeat, and live == offline (the same samples through the node, the core and 
 from __future__ import annotations
 
 import csv
+import functools
 import itertools
 import math
 import threading
@@ -86,6 +87,9 @@ class Rig:
         det = self.node._detector
         return det.counts.samples if det is not None else 0
 
+    def _seen_at_least(self, n: int) -> bool:
+        return self.samples_seen() >= n
+
     def feed(self, samples, batch: int = 25) -> None:
         assert wait_for(lambda: self.foot.get_subscription_count() > 0)
         assert wait_for(lambda: self.ankle.get_subscription_count() > 0)
@@ -111,7 +115,7 @@ class Rig:
                     self.foot.publish(foot)
                     self.ankle.publish(sea)
             done = start + len(chunk)
-            assert wait_for(lambda d=done: self.samples_seen() >= d), "detector fell behind"
+            assert wait_for(functools.partial(self._seen_at_least, done)), "detector fell behind"
 
 
 @pytest.fixture

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from exo_pantoe_control.gait_phase.detector import GaitPhaseDetector
+from exo_pantoe_control.gait_phase.detector import DetectedEvent, GaitPhaseDetector
 from exo_pantoe_control.gait_phase.events import Event
 from exo_pantoe_control.gait_phase.params import DetectorParams
 from exo_pantoe_control.gait_phase.scoring import score
@@ -21,9 +21,9 @@ def walk():
 @pytest.mark.parametrize("noise", [1.0, 3.0])
 def test_no_missed_or_false_events_and_tight_hs_to(walk, sensor_set, noise):
     det = GaitPhaseDetector(DetectorParams(sensor_set=sensor_set, body_mass=walk.body_mass))
-    events = []
-    for s in simwalk.inputs(walk, sensor_set, noise, seed=11):
-        events.extend(det.update(s).events)
+    events: list[DetectedEvent] = []
+    for sample in simwalk.inputs(walk, sensor_set, noise, seed=11):
+        events.extend(det.update(sample).events)
     events = [e for e in events if e.time > walk.truth[0][1] - 0.1]
     sc = score(events, walk.truth)
     for ev, s in sc.items():
