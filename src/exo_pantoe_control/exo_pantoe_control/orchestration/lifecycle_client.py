@@ -58,9 +58,7 @@ class LifecycleClient:
                 )
             self._spin_once(0.05)
 
-    def _call(
-        self, client: object, request: object, name: str, what: str, timeout: float
-    ) -> Any:
+    def _call(self, client: Any, request: object, name: str, what: str, timeout: float) -> Any:
         future = client.call_async(request)
         deadline = time.monotonic() + timeout
         while not future.done():

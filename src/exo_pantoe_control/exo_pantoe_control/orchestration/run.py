@@ -7,10 +7,17 @@ from pathlib import Path
 from typing import Any
 
 from ..common import topics
+from .compose import sim_calibration
 from .errors import OrchestrationError
 from .progress import ProgressBar
 from .scenario import Scenario, node_parameters
 from .stack import Stack, StackResult, git_commit, provenance
+
+
+def run_dir_of(bag: Path) -> Path:
+    """Params files, logs and the calibration copy of a run: beside the bag, not in it (a
+    rosbag2 directory holds only the bag)."""
+    return bag.parent / f".{bag.name}.run"
 
 
 def fixed_parameters(scenario: Scenario, bag: Path) -> dict[str, dict[str, Any]]:
@@ -21,6 +28,8 @@ def fixed_parameters(scenario: Scenario, bag: Path) -> dict[str, dict[str, Any]]
     hal["expected_commands"] = list(scenario.expected_commands)
     hal["sim.seed"] = scenario.seed
     hal["sim.speed"] = scenario.speed
+    # The simulated device's stored calibration (a copy: the calibrate service writes to it).
+    hal["calibration_file"] = str(sim_calibration(run_dir_of(bag)))
     if scenario.speed_schedule:
         # Flattened [t0, v0, t1, v1, ...]: ROS parameters have no nested lists (and a params
         # file cannot carry an empty one, so a constant speed leaves it out).
@@ -35,7 +44,7 @@ def run_stack(
     scenario: Scenario, bag: Path, domain_id: int, startup_timeout: float = 30.0
 ) -> StackResult:
     fixed = fixed_parameters(scenario, bag)
-    run_dir = bag.parent / f".{bag.name}.run"
+    run_dir = run_dir_of(bag)
     all_params = {
         n: node_parameters(scenario, n, fixed.get(n, {}))
         for n in scenario.nodes

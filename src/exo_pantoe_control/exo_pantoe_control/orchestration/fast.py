@@ -1,0 +1,166 @@
+"""Fast mode: the stack's objects in one Python loop, no DDS, writing the same bag.
+
+Per tick n, exactly as lockstep over DDS does it: the HAL core samples tick n; the samples
+become the same messages the HAL node publishes; the detector's tick pairer and core run on
+those messages' fields; each controller answers tick n from sample(n) and phase(n); the HAL core
+applies the answers through its safety layer and steps. Message conversion goes through the
+nodes' own functions, so the recorded SeaState / FootSensors / ground truth bytes equal the
+lockstep ones for the same seed (tests/system checks it). What fast mode does not record: the
+nodes' /diagnostics (their content is wall-clock statistics of processes that do not exist
+here) and /clock.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from rclpy.serialization import serialize_message
+
+from ..common import topics
+from ..gait_phase.node import to_msg as phase_msg
+from ..gait_phase.offline import foot_forces
+from ..hardware import convert
+from ..hardware.core import HalCommand
+from ..impedance.node import command_msg, phase_from_msg, sample_from_msg, state_msg
+from ..recording.writer import BagWriter
+from .compose import compose
+from .errors import OrchestrationError
+from .progress import ProgressBar
+from .run import fixed_parameters, run_dir_of
+from .scenario import Scenario, node_parameters
+from .stack import StackResult, git_commit
+
+TYPES = {
+    topics.SEA_STATE["ankle"]: "exo_pantoe_msgs/msg/SeaState",
+    topics.SEA_STATE["toe"]: "exo_pantoe_msgs/msg/SeaState",
+    topics.FOOT_SENSORS: "exo_pantoe_msgs/msg/FootSensors",
+    topics.GROUND_TRUTH: "exo_pantoe_msgs/msg/SimGroundTruth",
+    topics.JOINT_STATES: "sensor_msgs/msg/JointState",
+    topics.GAIT_PHASE: "exo_pantoe_msgs/msg/GaitPhase",
+}
+
+
+def _ns(stamp: Any) -> int:
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+class _Topic:
+    """Sets `seq` as CountingPublisher does and writes the serialized message."""
+
+    def __init__(self, writer: BagWriter, topic: str, type_name: str, counted: bool = True):
+        writer.add_topic(topic, type_name)
+        self.writer, self.topic, self.counted, self.count = writer, topic, counted, 0
+
+    def write(self, msg: Any, log_ns: int) -> None:
+        if self.counted:
+            msg.seq = self.count
+        self.count += 1
+        self.writer.write(self.topic, serialize_message(msg), log_ns)
+
+
+def run_fast(scenario: Scenario, bag: Path) -> StackResult:
+    # One loop is lockstep by construction: every tick is answered before the next.
+    scenario = scenario.with_overrides(clock="lockstep")
+    run_dir = run_dir_of(bag)
+    fixed = fixed_parameters(scenario, bag)
+    params = {n: node_parameters(scenario, n, fixed.get(n, {})) for n in scenario.nodes}
+    (run_dir / "params").mkdir(parents=True, exist_ok=True)
+    (run_dir / "params" / "fast.yaml").write_text(yaml.safe_dump(params, sort_keys=True))
+    comp = compose(params)
+    core = comp.core
+    provenance = {
+        "scenario": scenario.to_dict(),
+        "seed": scenario.seed,
+        "clock": "fast",
+        "git_commit": git_commit(),
+        "parameters": {n: p for n, p in params.items() if n != topics.RECORDER},
+    }
+    rec = params.get(topics.RECORDER, {})
+    writer = BagWriter(
+        bag,
+        metadata=provenance,
+        compression=str(rec.get("compression", "zstd")),
+        chunk_size=int(rec.get("chunk_size", 1024 * 1024)),
+    )
+    out = {t: _Topic(writer, t, ty, counted=t != topics.JOINT_STATES) for t, ty in TYPES.items()}
+    for joint in comp.controllers:
+        out[topics.MOTOR_COMMAND[joint]] = _Topic(
+            writer, topics.MOTOR_COMMAND[joint], "exo_pantoe_msgs/msg/MotorCommand"
+        )
+        out[topics.CONTROLLER_STATE[joint]] = _Topic(
+            writer, topics.CONTROLLER_STATE[joint], "exo_pantoe_msgs/msg/ControllerState"
+        )
+    bar = ProgressBar(scenario.strides, f"{scenario.name} (fast)")
+    start = time.monotonic()
+    stride = 0
+    failure = ""
+    try:
+        core.activate()
+        while True:
+            samples = core.sample()
+            truth = samples.ground_truth
+            if truth is None:
+                raise OrchestrationError("fast mode needs a simulated backend (no ground truth)")
+            stride = truth.stride
+            bar.update(min(stride, scenario.strides), samples.time, time.monotonic() - start)
+            if stride >= scenario.strides:
+                break
+            replies = _tick(comp, samples, out)
+            core.step(replies)
+    except OrchestrationError as exc:
+        failure = str(exc)
+    finally:
+        bar.close()
+        core.deactivate()
+        core.close()
+        writer.close()
+    return StackResult(
+        bag=bag,
+        strides=min(stride, scenario.strides),
+        sim_time=core.time_of(core.tick),
+        wall_time=time.monotonic() - start,
+        failure=failure,
+    )
+
+
+def _tick(comp: Any, samples: Any, out: dict[str, _Topic]) -> dict[str, HalCommand]:
+    log_ns = samples.stamp_ns
+    sea = {j: convert.sea_state(samples.joints[j]) for j in samples.joints}
+    for j in ("ankle", "toe"):
+        out[topics.SEA_STATE[j]].write(sea[j], log_ns)
+    foot = convert.foot_sensors(samples.foot)
+    out[topics.FOOT_SENSORS].write(foot, log_ns)
+    out[topics.JOINT_STATES].write(convert.joint_state(samples), log_ns)
+    truth = convert.ground_truth(samples)
+    if truth is not None:
+        out[topics.GROUND_TRUTH].write(truth, log_ns)
+
+    phase = None
+    if comp.detector is not None:
+        # The node pairs FootSensors and SeaState of one tick from the messages' own fields.
+        t = float(foot.header.stamp.sec) + 1e-9 * float(foot.header.stamp.nanosec)
+        paired = comp.pairer.foot(int(foot.tick), t, foot_forces(foot))
+        for j in ("ankle", "toe"):
+            if j in comp.pairer.streams:
+                angle = float(sea[j].joint_angle)
+                paired = comp.pairer.joint(j, int(sea[j].tick), angle) or paired
+        if paired is not None:
+            result = comp.detector.update(paired)
+            msg = phase_msg(result)
+            out[topics.GAIT_PHASE].write(msg, log_ns)
+            phase = phase_from_msg(msg)
+
+    replies: dict[str, HalCommand] = {}
+    for joint, ctrl in comp.controllers.items():
+        msg = sea[joint]
+        current, data = ctrl.update(sample_from_msg(msg), phase)
+        cmd = command_msg(joint, msg.header.stamp, int(msg.tick), current)
+        out[topics.MOTOR_COMMAND[joint]].write(cmd, _ns(msg.header.stamp))
+        out[topics.CONTROLLER_STATE[joint]].write(
+            state_msg(joint, msg.header.stamp, data), _ns(msg.header.stamp)
+        )
+        replies[joint] = HalCommand(int(cmd.mode), float(cmd.current), int(cmd.answers_tick))
+    return replies
