@@ -60,6 +60,7 @@ class Trace:
     """Per-tick arrays of one joint (numpy after `finish`)."""
 
     data: dict[str, Any] = field(default_factory=lambda: {k: [] for k in FIELDS})
+    inputs: list[tuple[Any, PhaseInfo]] = field(default_factory=list)  # if keep_inputs
 
     def add(self, **values: float) -> None:
         for k, v in values.items():
@@ -96,7 +97,10 @@ def run_closed_loop(
     ankle: Mapping[str, Any] | None = None,
     toe: Mapping[str, Any] | None = None,
     sim: Mapping[str, Any] | None = None,
+    keep_inputs: bool = False,
 ) -> dict[str, Trace]:
+    """Run `strides` strides of `case`; per joint a Trace (and, if `keep_inputs`, every
+    (JointSample, PhaseInfo) the controller was given)."""
     ctrls = controllers_for(case, ankle, toe)
     backend = SimBackend()
     backend.configure({"seed": seed, "rigid_plate": case == "rigid_plate", **dict(sim or {})})
@@ -137,6 +141,8 @@ def run_closed_loop(
                 commands[j] = HalCommand(
                     MODE_DISABLED if current is None else MODE_CURRENT, current or 0.0, ts.tick
                 )
+            if keep_inputs:
+                traces[j].inputs.append((s, phase))
             plant = backend.plant(j)
             traces[j].add(
                 time=ts.time,
