@@ -185,3 +185,24 @@ def test_bad_live_parameter_refused_naming_field(harness: Harness) -> None:
     [good] = node.set_parameters([Parameter("assistance", value=0.2)])
     assert good.successful
     assert node._ctrl is not None and node._ctrl.params["assistance"] == 0.2
+
+
+def test_node_and_fast_mode_give_identical_answers() -> None:
+    """The node converts SeaState -> SeaSample; the fast mode hands the HAL's JointSample over
+    directly. Same inputs -> bit-identical currents and states."""
+    from exo_pantoe_control.device import DEVICE
+    from exo_pantoe_control.hardware.convert import sea_state
+    from exo_pantoe_control.impedance.controller import for_joint
+    from exo_pantoe_control.impedance.convert import sample_from_msg
+    from exo_pantoe_control.impedance.params import ControllerParams
+
+    from .harness import run_closed_loop
+
+    inputs = run_closed_loop("active_toe", 1, seed=4, keep_inputs=True)
+    for joint in ("ankle", "toe"):
+        direct = for_joint(ControllerParams.from_mapping(joint), DEVICE.joint(joint))
+        via_msg = for_joint(ControllerParams.from_mapping(joint), DEVICE.joint(joint))
+        for sample, phase in inputs[joint].inputs:
+            a = direct.update(sample, phase)
+            b = via_msg.update(sample_from_msg(sea_state(sample)), phase)
+            assert a == b
