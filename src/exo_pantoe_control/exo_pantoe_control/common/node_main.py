@@ -1,21 +1,28 @@
 """`main()` for every node: spin, and on SIGINT, SIGTERM or an external shutdown exit 0 quietly.
 
-rclpy's default signal handlers turn SIGINT and SIGTERM into a context shutdown, which makes
-`spin()` raise ExternalShutdownException (or KeyboardInterrupt, if the signal lands before the
-handlers are installed). Both are the normal way a node ends, not errors. Before the node is
-destroyed its `finalize()` (if it has one) runs: the HAL opens the motor circuits, the recorder
-finalises its bag. Any other exception propagates: a crashing node must exit non-zero with its
-traceback, so the orchestrator can name it.
+We install our own SIGINT/SIGTERM handlers instead of rclpy's: rclpy's shut the context down
+inside the signal handler, so a node's `finalize()` (the HAL opening its motor circuits, the
+recorder finalising its bag and logging its loss report) would then run on a dead context. Ours
+only set a flag; the loop below spins in short slices, sees it within 0.1 s, finalises with the
+context still valid, and exits 0. An external `rclpy.shutdown()` ends the loop the same way.
+Any other exception propagates: a crashing node must exit non-zero with its traceback, so the
+orchestrator can name it.
 """
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from collections.abc import Callable
+from types import FrameType
 
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+SPIN_SLICE = 0.1  # s: how long a stop request may wait for the loop to notice it
 
 
 def run(
@@ -23,27 +30,35 @@ def run(
     executor_factory: Callable[[], Executor] = SingleThreadedExecutor,
     args: list[str] | None = None,
 ) -> None:
-    """Create the node, spin it until shutdown, finalise it, exit 0."""
-    rclpy.init(args=sys.argv if args is None else args)
+    """Create the node, spin it until a stop request, finalise it, exit 0."""
+    stop = threading.Event()
+
+    def request_stop(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    rclpy.init(
+        args=sys.argv if args is None else args, signal_handler_options=SignalHandlerOptions.NO
+    )
     node: Node | None = None
+    executor: Executor | None = None
     try:
         node = node_factory()
         executor = executor_factory()
         executor.add_node(node)
-        try:
-            executor.spin()
-        except (KeyboardInterrupt, ExternalShutdownException):
-            node.get_logger().info("shutdown requested; finalising")
-        finally:
-            executor.shutdown(timeout_sec=1.0)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        # The signal arrived while the node was still being built: nothing to finalise yet.
-        pass
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_SLICE)
+        node.get_logger().info("stop requested; finalising")
+    except ExternalShutdownException:
+        pass  # someone shut the context down: the normal end, nothing left to finalise on it
     finally:
         if node is not None:
             finalize = getattr(node, "finalize", None)
-            if callable(finalize):
+            if callable(finalize) and rclpy.ok():
                 finalize()
             node.destroy_node()
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
         rclpy.try_shutdown()
     sys.exit(0)

@@ -16,7 +16,6 @@ import os
 import sys
 import threading
 import time
-from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -25,6 +24,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.lifecycle import LifecycleState, Node, TransitionCallbackReturn
+from rclpy.node import Node as PlainNode
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
@@ -48,13 +48,14 @@ from exo_pantoe_control.hardware.backend import JOINTS, Backend, BackendError, l
 from exo_pantoe_control.hardware.calibration import Calibration
 from exo_pantoe_control.hardware.core import HalCommand, HalCore
 from exo_pantoe_control.hardware.errors import CalibrationError
-from exo_pantoe_control.hardware.loop import DeadlineLoop, percentile
+from exo_pantoe_control.hardware.loop import DeadlineLoop, Histogram
 from exo_pantoe_control.hardware.params import SPECS, cross_check
 from exo_pantoe_control.safety import LATCHED_FAULTS, ResetRefusedError, Status
 from exo_pantoe_msgs.msg import FootSensors, MotorCommand, SeaState, SimGroundTruth
 
 BackendFactory = Callable[[str], Backend]
 _OK, _WARN, _ERROR = 0, 1, 2
+_POLL_S = 0.0002  # realtime: between ticks, look for commands this often [s]
 
 
 class HardwareNode(Node):
@@ -98,6 +99,7 @@ class HardwareNode(Node):
         self._clock_pub: Any = None
         self._diag_pub: Any = None
         self._subs: list[Any] = []
+        self._rt_node: PlainNode | None = None
         self._timers: list[Any] = []
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         # lockstep
@@ -110,7 +112,7 @@ class HardwareNode(Node):
         self._inbox: dict[str, HalCommand] = {}
         self._newest_answer: dict[str, int] = {}
         self._published_at: dict[int, int] = {}
-        self._latency_ns: deque[int] = deque(maxlen=20_000)
+        self._latency = Histogram(bin_ns=50_000, bins=2_000)  # publish -> command receipt
         self._misses: dict[str, int] = {}
         self._loop: DeadlineLoop | None = None
         self._loop_thread: threading.Thread | None = None
@@ -194,9 +196,17 @@ class HardwareNode(Node):
         self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, DIAGNOSTICS_QOS)
         if self._mode is ClockMode.LOCKSTEP:
             self._clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, CLOCK_QOS)
+        # realtime: the command subscriptions live on a hidden helper node that no executor
+        # spins: the loop thread itself takes their messages between ticks (a take costs ~1 us;
+        # an rclpy spin_once ~300 us here, and a second thread would fight the loop for the
+        # GIL). lockstep: on this node, stepping from the callback.
+        owner: Any = self
+        if self._mode is ClockMode.REALTIME:
+            self._rt_node = PlainNode("_hardware_node_commands", context=self.context)
+            owner = self._rt_node
         for j in JOINTS:
             self._subs.append(
-                self.create_subscription(
+                owner.create_subscription(
                     MotorCommand,
                     topics.MOTOR_COMMAND[j],
                     self._command_callback(j),
@@ -214,8 +224,12 @@ class HardwareNode(Node):
     def _destroy_io(self) -> None:
         for t in self._timers:
             self.destroy_timer(t)
-        for s in self._subs:
-            self.destroy_subscription(s)
+        rt_node, self._rt_node = self._rt_node, None
+        if rt_node is not None:
+            rt_node.destroy_node()  # with its subscriptions
+        else:
+            for s in self._subs:
+                self.destroy_subscription(s)
         for p in self._pubs.values():
             p.destroy()
         for pub in (self._joint_state_pub, self._diag_pub, self._clock_pub):
@@ -236,7 +250,7 @@ class HardwareNode(Node):
             self._inbox.clear()
             self._newest_answer.clear()
             self._misses = dict.fromkeys(self._expected, 0)
-            self._latency_ns.clear()
+            self._latency = Histogram(bin_ns=50_000, bins=2_000)
             if self._mode is ClockMode.LOCKSTEP:
                 self._lockstep_started = time.monotonic()
                 self._lockstep_ticks = 0
@@ -312,7 +326,7 @@ class HardwareNode(Node):
                 self._inbox[joint] = cmd
                 sent = self._published_at.get(cmd.answers_tick)
                 if sent is not None:
-                    self._latency_ns.append(time.monotonic_ns() - sent)
+                    self._latency.add(time.monotonic_ns() - sent)
 
     def _lockstep_advance(self, core: HalCore) -> None:
         replies, self._replies = self._replies, {}
@@ -345,8 +359,16 @@ class HardwareNode(Node):
     def _start_loop(self, core: HalCore) -> None:
         self._loop_stop.clear()
         self._prev_slot = -1
+
+        def take_commands(budget: float) -> None:
+            self._take_commands()
+            time.sleep(min(budget, _POLL_S))
+
         self._loop = DeadlineLoop(
-            core.period_ns, self._rt_tick, spin_ns=self._values["spin_us"] * 1000
+            core.period_ns,
+            self._rt_tick,
+            sleep=take_commands,
+            spin_ns=int(self._values["spin_us"]) * 1000,
         )
         self._loop_thread = threading.Thread(target=self._rt_main, name="hal_loop", daemon=True)
         # Python hands the GIL over every 5 ms by default: far too coarse for a 1 ms loop.
@@ -372,7 +394,18 @@ class HardwareNode(Node):
                     self._core.write_open_circuit()
             raise
 
+    def _take_commands(self) -> None:
+        """realtime: drain the command subscriptions (in the loop thread)."""
+        for joint, sub in zip(JOINTS, self._subs, strict=True):
+            while True:
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    break
+                self._on_command(joint, taken[0])
+
     def _rt_tick(self, slot: int, deadline_ns: int) -> None:
+        self._take_commands()
         with self._lock:
             core = self._core
             if core is None or not self._active:
@@ -500,13 +533,17 @@ class HardwareNode(Node):
             "active": self._active,
             "tick": core.tick,
             "rate_hz_requested": self._values["rate_hz"],
+            # The orchestrator's progress bar and stop condition read these two.
+            "sim_time": core.time_of(core.tick),
         }
+        truth = core.last.ground_truth if core.last is not None else None
+        if truth is not None:
+            loop["stride"] = truth.stride
         level, message = _OK, "running" if self._active else "inactive"
         if self._mode is ClockMode.REALTIME:
             loop.update(self.loop_stats())
-            lat = list(self._latency_ns)
-            loop["latency_p50_ms"] = percentile(lat, 50) * 1e-6
-            loop["latency_p99_ms"] = percentile(lat, 99) * 1e-6
+            loop["latency_p50_ms"] = self._latency.percentile(50) * 1e-6
+            loop["latency_p99_ms"] = self._latency.percentile(99) * 1e-6
             for j, n in self._misses.items():
                 loop[f"misses_{j}"] = n
             if self._loop_error is not None:

@@ -110,6 +110,10 @@ def run_fast(scenario: Scenario, bag: Path) -> StackResult:
                 break
             replies = _tick(comp, samples, out)
             core.step(replies)
+            fault = _latched_fault(core)
+            if fault:
+                failure = f"hardware_node: latched fault at tick {core.tick}: {fault}"
+                break
     except OrchestrationError as exc:
         failure = str(exc)
     finally:
@@ -123,6 +127,14 @@ def run_fast(scenario: Scenario, bag: Path) -> StackResult:
         sim_time=core.time_of(core.tick),
         wall_time=time.monotonic() - start,
         failure=failure,
+    )
+
+
+def _latched_fault(core: Any) -> str:
+    """The HAL's latched faults, as its /diagnostics names them ('' when none)."""
+    reasons = core.safety.fault_reasons()
+    return "; ".join(
+        f"{joint} {flag}: {why}" for joint, flags in reasons.items() for flag, why in flags.items()
     )
 
 

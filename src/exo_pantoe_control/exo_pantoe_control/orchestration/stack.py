@@ -103,7 +103,7 @@ def run_environment(domain_id: int) -> dict[str, str]:
     return env
 
 
-def expected_subscribers(scenario: Scenario) -> dict[str, int]:
+def expected_subscribers(scenario: Scenario, detector_pairs_toe: bool) -> dict[str, int]:
     """Subscribers each HAL topic must have before the HAL may publish tick 0."""
     nodes = set(scenario.nodes)
     counts: dict[str, int] = {}
@@ -111,7 +111,8 @@ def expected_subscribers(scenario: Scenario) -> dict[str, int]:
     det = 1 if topics.GAIT_PHASE_DETECTOR in nodes else 0
     for joint in topics.JOINTS:
         ctrl = 1 if topics.CONTROLLER_OF_JOINT[joint] in nodes else 0
-        counts[topics.SEA_STATE[joint]] = rec + det + ctrl
+        reads = det if joint == "ankle" or detector_pairs_toe else 0
+        counts[topics.SEA_STATE[joint]] = rec + reads + ctrl
     counts[topics.FOOT_SENSORS] = rec + det
     counts[topics.GROUND_TRUTH] = rec
     if det:
@@ -203,7 +204,12 @@ class Stack:
         client.transition(topics.HARDWARE_NODE, "activate")
 
     def _wait_subscribers(self) -> None:
-        want = expected_subscribers(self.scenario)
+        det = node_parameters(
+            self.scenario,
+            topics.GAIT_PHASE_DETECTOR,
+            self.fixed.get(topics.GAIT_PHASE_DETECTOR, {}),
+        )
+        want = expected_subscribers(self.scenario, bool(det.get("pair_toe", False)))
         deadline = time.monotonic() + self.startup_timeout
         while True:
             short = {
