@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 
 from exo_pantoe_control.device import DEVICE
+from exo_pantoe_control.gait_phase.detector import DetectorInput, GaitPhaseDetector
+from exo_pantoe_control.gait_phase.params import DetectorParams
 from exo_pantoe_control.hardware.calibration import Calibration, Offsets
 from exo_pantoe_control.hardware.core import HalCommand, HalCore
 from exo_pantoe_control.impedance.controller import (
@@ -48,6 +50,8 @@ FIELDS = (
     "saturated",
     "demand",
     "transparent",
+    "used_phase",
+    "used_cycle",
     "status",
     "temperature",
     "current_limit",
@@ -98,9 +102,15 @@ def run_closed_loop(
     toe: Mapping[str, Any] | None = None,
     sim: Mapping[str, Any] | None = None,
     keep_inputs: bool = False,
+    phase_source: str = "truth",
 ) -> dict[str, Trace]:
     """Run `strides` strides of `case`; per joint a Trace (and, if `keep_inputs`, every
-    (JointSample, PhaseInfo) the controller was given)."""
+    (JointSample, PhaseInfo) the controller was given). `phase_source`: "truth" (the
+    simulator's noise-free contact model) or "detector" (the gait_phase core on the HAL's
+    foot samples, default parameters)."""
+    if phase_source not in ("truth", "detector"):
+        raise ValueError(f"phase_source: {phase_source!r} is not one of truth, detector")
+    detector = GaitPhaseDetector(DetectorParams.from_mapping({}))
     ctrls = controllers_for(case, ankle, toe)
     backend = SimBackend()
     backend.configure({"seed": seed, "rigid_plate": case == "rigid_plate", **dict(sim or {})})
@@ -123,7 +133,23 @@ def run_closed_loop(
         ts = core.sample()
         gt = ts.ground_truth
         assert gt is not None
-        phase = PhaseInfo(ts.tick, gt.phase, gt.cycle_percent)
+        if phase_source == "truth":
+            phase = PhaseInfo(ts.tick, gt.phase, gt.cycle_percent)
+        else:
+            f = ts.foot
+            out = detector.update(
+                DetectorInput(
+                    time=ts.time,
+                    tick=ts.tick,
+                    heel=f.heel_force,
+                    forefoot=f.forefoot_force,
+                    toe=f.toe_force,
+                    vertical_load=f.vertical_load,
+                    ankle_angle=ts.joints["ankle"].joint_angle,
+                    toe_angle=ts.joints["toe"].joint_angle,
+                )
+            )
+            phase = PhaseInfo(out.tick, int(out.phase), out.cycle_percent)
         commands: dict[str, HalCommand | None] = {}
         for j in core.joints:
             s = ts.joints[j]
@@ -148,6 +174,8 @@ def run_closed_loop(
                 time=ts.time,
                 phase=gt.phase,
                 cycle=gt.cycle_percent,
+                used_phase=phase.phase,
+                used_cycle=phase.cycle_percent,
                 stride=gt.stride,
                 desired=desired,
                 measured=s.joint_torque,

@@ -93,3 +93,17 @@ def test_cases_without_toe_controller(case: str) -> None:
     rms, peak = stance_tracking(tr["ankle"])
     assert rms <= 0.10 * peak
     assert limit_ticks(tr["ankle"]) == 0
+
+
+def test_with_the_gait_phase_detector() -> None:
+    """The detector instead of the ground truth: it starts UNKNOWN (no heel strike seen yet),
+    so the first stride is transparent; afterwards the same guarantees hold."""
+    tr = run_closed_loop("active_toe", 6, seed=3, phase_source="detector")
+    a, t = tr["ankle"], tr["toe"]
+    assert np.all(a["transparent"][a["stride"] == 0])  # UNKNOWN -> transparent, not held
+    rms, peak = stance_tracking(a, skip_strides=2)
+    assert rms <= 0.10 * peak
+    assert limit_ticks(a) == 0 and limit_ticks(t) == 0
+    for stride in range(2, 5):
+        modes = set(t["mode"][t["stride"] == stride].astype(int))
+        assert {ToeMode.HOLD, ToeMode.PUSH, ToeMode.RELEASE} <= modes, stride

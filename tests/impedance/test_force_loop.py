@@ -89,3 +89,17 @@ def test_tracks_a_slow_sine_on_a_blocked_sea(joint: str) -> None:
             errs.append(desired - plant.force)
     rms = math.sqrt(sum(e * e for e in errs) / len(errs))
     assert rms < 0.1 * 100.0  # < 10 % of the peak desired force
+
+
+def test_slack_spring_clears_integral_and_asks_nothing() -> None:
+    gains = ForceLoopGains(**{**GAINS.__dict__, "slack_force": 1.0, "slack_damping": 0.002})
+    loop = ForceLoop(gains, TR)
+    for _ in range(500):  # tension asked for and not reached: the integral builds up
+        loop.update(50.0, 20.0, 0.0, 0.001, 3.0)
+    # Slack now, and no tension asked: no current except damping of the nut's motion.
+    terms = loop.update(0.0, 0.0, 0.0, 0.001, 3.0)
+    assert terms.current == 0.0 and terms.i_term == 0.0
+    terms = loop.update(0.0, 0.0, -10.0, 0.001, 3.0)
+    assert terms.current == pytest.approx(0.02)  # opposes the nut running away
+    # Slack but tension asked: drive the nut to take the slack up.
+    assert loop.update(30.0, 0.0, 0.0, 0.001, 3.0).current > 0.0

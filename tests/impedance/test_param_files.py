@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from exo_pantoe_control.impedance.params import ControllerParams, specs
+from exo_pantoe_control.impedance.params import ControllerParams, render_params_file, specs
 
 PARAMS = Path(__file__).resolve().parents[2] / "src" / "exo_pantoe_control" / "params"
 CASES = ("rigid_plate", "passive_toe", "active_toe")
@@ -20,6 +20,9 @@ def test_shipped_file_lists_every_default(joint: str) -> None:
     values = data[f"{joint}_controller"]["ros__parameters"]
     assert {s.name: s.default for s in specs(joint)} == values
     ControllerParams.from_mapping(joint, values)
+    # Regenerate with: python -c "from exo_pantoe_control.impedance.params import
+    # render_params_file as r; print(r('ankle'), end='')" > params/ankle_controller.yaml
+    assert (PARAMS / f"{joint}_controller.yaml").read_text() == render_params_file(joint)
 
 
 @pytest.mark.parametrize("case", CASES)

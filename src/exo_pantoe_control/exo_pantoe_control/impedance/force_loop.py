@@ -13,6 +13,12 @@ is clipped to the tighter of the controller's own current limit and the HAL's li
 this tick (thermal derating included); while it is clipped, the integrator only integrates in
 the direction that leaves saturation (conditional integration anti-windup), and it is bounded by
 `integrator_limit` in any case.
+
+A tension-only spring (the toe's draw springs) gives no force feedback while slack: a force
+loop there would integrate, or hold a stale integral, and run the nut off into its end stop.
+So while the measured force is below `slack_force` the integral is cleared, and the current is
+the feedforward + proportional part (which takes the slack up when tension is asked for, none
+when it is not) with motor-velocity damping `slack_damping` bounding the nut's speed.
 """
 
 from __future__ import annotations
@@ -62,6 +68,8 @@ class ForceLoopGains:
     screw_feedforward: float = 1.0  # share of the screw-load feedforward applied [-]
     friction_feedforward: float = 1.0  # share of the friction feedforward applied [-]
     friction_velocity: float = 5.0  # motor speed at which friction feedforward is ~76 % [rad/s]
+    slack_force: float = 0.0  # tension-only spring: below this measured force it is slack [N]
+    slack_damping: float = 0.0  # while slack: motor-velocity damping [A s/rad]
 
 
 @dataclass(frozen=True)
@@ -133,6 +141,21 @@ class ForceLoop:
         self._prev_error = error
         ff = self.feedforward(desired_force, motor_velocity)
         p = g.kp * error
+        if g.slack_force > 0.0 and measured_force < g.slack_force:
+            self._integral = self._last_integral = 0.0
+            self._rate = 0.0
+            d = -g.slack_damping * motor_velocity
+            unclipped = (ff + p + d) if desired_force > g.slack_force else d
+            current = max(-limit, min(limit, unclipped))
+            return ForceLoopTerms(
+                force_error=error,
+                p_term=p if desired_force > g.slack_force else 0.0,
+                i_term=0.0,
+                d_term=d,
+                feedforward_current=ff if desired_force > g.slack_force else 0.0,
+                current=current,
+                saturated=abs(unclipped) > limit,
+            )
         d = g.kd * self._rate
         candidate_integral = self._integral + g.ki * error * dt
         candidate_integral = max(-g.integrator_limit, min(g.integrator_limit, candidate_integral))

@@ -65,6 +65,8 @@ _JOINT_DEFAULTS: dict[str, tuple[float, float]] = {
     "force_loop.derivative_cutoff_hz": (150.0, 150.0),
     "force_loop.integrator_limit": (1.0, 0.5),
     "force_loop.current_limit": (8.0, 3.0),
+    "force_loop.slack_force": (0.0, 1.0),
+    "force_loop.slack_damping": (0.0, 0.002),
 }
 
 
@@ -161,6 +163,22 @@ def specs(joint: str) -> list[ParamSpec]:
             "motor speed scale of the friction feedforward's tanh [rad/s]",
             min=0.01,
             max=1000.0,
+        ),
+    ]
+    out += [
+        ParamSpec(
+            "force_loop.slack_force",
+            d("force_loop.slack_force"),
+            "tension-only spring: slack below this force, no integral then (0 = off) [N]",
+            min=0.0,
+            max=100.0,
+        ),
+        ParamSpec(
+            "force_loop.slack_damping",
+            d("force_loop.slack_damping"),
+            "motor-velocity damping while slack [A s/rad]",
+            min=0.0,
+            max=1.0,
         ),
     ]
     table = ANKLE_TABLE if joint == "ankle" else TOE_TABLE
@@ -314,6 +332,8 @@ class ControllerParams:
             screw_feedforward=self["force_loop.screw_feedforward"],
             friction_feedforward=self["force_loop.friction_feedforward"],
             friction_velocity=self["force_loop.friction_velocity"],
+            slack_force=self["force_loop.slack_force"],
+            slack_damping=self["force_loop.slack_damping"],
         )
 
     def toe_trigger(self) -> ToeTriggerParams:
@@ -341,3 +361,40 @@ class ControllerParams:
         if not math.isfinite(limit):
             raise ControllerParameterError(f"torque_limit: must be finite, got {limit!r}")
         return -limit, high
+
+
+_FILE_HEADER = {
+    "ankle": """\
+# ankle_controller: every parameter with its default (docs/controllers.md explains each).
+# Impedance entries are per kg of body mass and are multiplied by body_mass x assistance:
+# k = assistance * body_mass * stiffness_per_kg (same for damping and feedforward). Angles in rad,
+# ankle + = plantarflexion. The node refuses any value outside its range, naming the field; live
+# changes are validated the same way and blend in over blend_time.
+""",
+    "toe": """\
+# toe_controller: every parameter with its default (docs/controllers.md explains each).
+# The paper's toe: held (passive, Spring 2 stores energy) from heel off, active push-off from the
+# trigger to toe off, nut held again after toe off until Spring 2 has given its energy back, then
+# neutral. Spring 2 pulls only: desired toe torque <= 0. Values per kg x body_mass x assistance.
+""",
+}
+
+
+def render_params_file(joint: str) -> str:
+    """The shipped params/<joint>_controller.yaml (a test keeps the file equal to this)."""
+    lines = [_FILE_HEADER[joint].rstrip(), f"{joint}_controller:", "  ros__parameters:"]
+    for s in specs(joint):
+        v = s.default
+        if isinstance(v, bool):
+            text = "true" if v else "false"
+        else:
+            text = repr(v) if isinstance(v, float) else str(v)
+        if s.choices:
+            allowed = " (" + " | ".join(str(c) for c in s.choices) + ")"
+        elif s.min is not None and s.max is not None:
+            allowed = f" [{s.min:g}, {s.max:g}]"
+        else:
+            allowed = ""
+        entry = f"    {s.name}: {text}"
+        lines.append(f"{entry:<46}  # {s.description}{allowed}")
+    return "\n".join(lines) + "\n"
