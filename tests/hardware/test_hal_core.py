@@ -41,6 +41,18 @@ def test_lockstep_tick_stamps_are_tick_times() -> None:
     assert s1.joints["ankle"].stamp_ns == s1.foot.stamp_ns == 1_000_000
 
 
+def test_long_realtime_step_is_written_in_pieces() -> None:
+    c = core()
+    c.sample()
+    c.step({}, ticks=180)  # a 180 ms overrun
+    backend = c.backend
+    assert isinstance(backend, ScriptedBackend)
+    dts = [dt for _, dt in backend.writes]
+    assert max(dts) <= 0.05
+    assert sum(dts) == pytest.approx(0.18)
+    assert c.tick == 180
+
+
 def test_step_before_sample_refused() -> None:
     with pytest.raises(HalError, match="sample"):
         core().step({})

@@ -30,6 +30,8 @@ from exo_pantoe_control.safety import (
     from_device,
 )
 
+MAX_WRITE_DT = 0.05  # longest single backend.write [s]; longer steps are split
+
 # Bits that describe one tick's outcome (shown in the next sample), not a lasting state.
 _TRANSIENT = (
     Status.LIMIT_CURRENT | Status.LIMIT_THERMAL | Status.LIMIT_ROM | Status.COMMAND_REJECTED
@@ -209,7 +211,13 @@ class HalCore:
             outcomes[name] = self.safety.apply(name, request, feedback, t, step_dt)
         self._outcomes = outcomes
         self.applied = {name: o.command for name, o in outcomes.items()}
-        self.backend.write(self.applied, step_dt)
+        # A long stall (realtime overrun) is written in pieces: a simulator may refuse one
+        # large dt, and the set-points are the same throughout.
+        remaining = step_dt
+        while remaining > MAX_WRITE_DT:
+            self.backend.write(self.applied, MAX_WRITE_DT)
+            remaining -= MAX_WRITE_DT
+        self.backend.write(self.applied, remaining)
         self._written_since_sample = True
         self.tick += ticks
         return outcomes

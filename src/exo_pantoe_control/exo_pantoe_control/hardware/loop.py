@@ -5,17 +5,18 @@
 
 An rclpy timer cannot hold 1 kHz here (ENVIRONMENT.md: ~920 Hz, 5 % of periods over 1.5 ms);
 sleeping to `spin_ns` before the deadline and spinning the rest absorbs the sleep's wake-up jitter.
-Clock and sleep are injectable so the logic is testable without real time.
+Clock and sleep are injectable so the logic is testable without real time. `sleep` may do
+useful work instead of sleeping (the HAL node waits on its command subscriptions there, in the
+loop's own thread, so that commands are taken without contending for the GIL); it is called
+until the time left before `deadline - spin_ns` is used up.
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Any
 
 ON_TIME_NS = 500_000  # a period is on time when its error is under 0.5 ms (and no slot skipped)
 
@@ -29,19 +30,49 @@ def percentile(values: Iterable[float], q: float) -> float:
     return float(data[k])
 
 
+class Histogram:
+    """Fixed-bin histogram of non-negative durations [ns]: O(1) to add, so the loop and its
+    diagnostics never sort (a sort holds the GIL for milliseconds and would itself make the
+    loop late). Percentiles are exact to one bin; the maximum is exact."""
+
+    def __init__(self, bin_ns: int = 10_000, bins: int = 2_000) -> None:
+        self.bin_ns = bin_ns
+        self.counts = [0] * (bins + 1)  # the last bin holds everything beyond
+        self.count = 0
+        self.max_ns = 0
+
+    def add(self, value_ns: int) -> None:
+        k = value_ns // self.bin_ns
+        self.counts[k if 0 <= k < len(self.counts) else len(self.counts) - 1] += 1
+        self.count += 1
+        self.max_ns = max(self.max_ns, value_ns)
+
+    def percentile(self, q: float) -> float:
+        """Upper edge of the bin holding the q-th percentile [ns] (capped by the maximum)."""
+        if self.count == 0:
+            return float("nan")
+        rank = q / 100.0 * self.count
+        seen = 0
+        for k, n in enumerate(self.counts):
+            seen += n
+            if seen >= rank and n:
+                return float(min((k + 1) * self.bin_ns, self.max_ns))
+        return float(self.max_ns)
+
+
 @dataclass
 class LoopStats:
-    """Per-iteration timing of a periodic loop, kept for the last `window` periods."""
+    """Timing of a periodic loop since it started."""
 
     period_ns: int
-    window: int = 60_000
     iterations: int = 0
     overruns: int = 0  # times the loop woke a period or more late and skipped ahead
     skipped_slots: int = 0  # slots (ticks) that never ran
     started_ns: int | None = None
     last_ns: int | None = None
-    errors_ns: deque[int] = field(default_factory=deque)  # |interval - period| per period
-    on_time: deque[bool] = field(default_factory=deque)
+    periods: int = 0  # slot intervals elapsed (including skipped slots)
+    on_time: int = 0  # of those, on time: error < ON_TIME_NS and no slot skipped
+    errors: Histogram = field(default_factory=Histogram)  # |interval - period| per period
 
     def record(self, now_ns: int, slots: int = 1) -> None:
         """An iteration started at `now_ns`, `slots` slots after the previous one."""
@@ -49,17 +80,12 @@ class LoopStats:
             self.started_ns = now_ns
         elif self.last_ns is not None:
             error = abs(now_ns - self.last_ns - self.period_ns)
-            self._push(self.errors_ns, error)
-            self._push(self.on_time, slots == 1 and error < ON_TIME_NS)
-            for _ in range(slots - 1):
-                self._push(self.on_time, False)
+            self.errors.add(error)
+            self.periods += max(1, slots)
+            if slots == 1 and error < ON_TIME_NS:
+                self.on_time += 1
         self.last_ns = now_ns
         self.iterations += 1
-
-    def _push(self, buf: deque[Any], value: object) -> None:
-        buf.append(value)
-        if len(buf) > self.window:
-            buf.popleft()
 
     def summary(self) -> dict[str, float]:
         elapsed = (
@@ -67,16 +93,15 @@ class LoopStats:
             if self.last_ns is not None and self.started_ns is not None
             else 0.0
         )
-        rate = (self.iterations - 1) / elapsed if elapsed > 0 else float("nan")
-        on = list(self.on_time)
+        nan = float("nan")
         return {
-            "achieved_rate_hz": rate,
-            "period_error_p50_ms": percentile(self.errors_ns, 50) * 1e-6,
-            "period_error_p99_ms": percentile(self.errors_ns, 99) * 1e-6,
-            "period_error_max_ms": (max(self.errors_ns) * 1e-6) if self.errors_ns else float("nan"),
+            "achieved_rate_hz": (self.iterations - 1) / elapsed if elapsed > 0 else nan,
+            "period_error_p50_ms": self.errors.percentile(50) * 1e-6,
+            "period_error_p99_ms": self.errors.percentile(99) * 1e-6,
+            "period_error_max_ms": self.errors.max_ns * 1e-6 if self.errors.count else nan,
             "overruns": float(self.overruns),
             "skipped_ticks": float(self.skipped_slots),
-            "fraction_on_time": (sum(on) / len(on)) if on else float("nan"),
+            "fraction_on_time": self.on_time / self.periods if self.periods else nan,
             "iterations": float(self.iterations),
         }
 
@@ -123,8 +148,9 @@ class DeadlineLoop:
                 self.stats.skipped_slots += skip
             else:
                 remaining = deadline - now - self.spin_ns
-                if remaining > 0:
+                while remaining > 0:
                     self.sleep(remaining * 1e-9)
+                    remaining = deadline - self.clock() - self.spin_ns
                 while self.clock() < deadline:
                     pass
             self.stats.record(self.clock(), slot - prev_slot if prev_slot >= 0 else 1)
