@@ -4,15 +4,17 @@ HAL: `hardware_node` in realtime (mirror backend), spun by a SingleThreadedExecu
 production, its deadline loop in its own thread. Baseline: a plain node whose 1 ms rclpy timer
 does the same per-tick work (HalCore step + sample, SeaState x2, FootSensors, JointState
 published, commands taken by subscriptions). An echo controller for both joints runs in a child
-process through both phases, so commands arrive over DDS as in the stack. Figures: achieved rate, p50/p99 period error, overruns / skipped ticks, fraction of
-periods on time (error < 0.5 ms, no skipped tick; goal >= 99.9 %), command latency and misses.
+process through both phases, so commands arrive over DDS as in the stack. Figures: achieved
+rate, p50/p99 period error, overruns / skipped ticks, fraction of periods on time (error
+< 0.5 ms, no skipped tick; goal >= 99.9 %), command latency and misses.
 
-    python bench/hal.py [--duration 10] [--priority 0]
+    python bench/hal.py [--duration 10] [--priority 0] [--spin-us 250]
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import multiprocessing as mp
 import os
 import sys
@@ -208,7 +210,7 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
     print(f"{'figure':<26}{'HAL loop':>12}{'rclpy timer':>14}{'ratio':>9}")
     for key, label in ROWS:
         a, b = hal[key], timer[key]
-        ratio = a / b if b not in (0.0,) and b == b else float("nan")
+        ratio = a / b if b != 0.0 and not math.isnan(b) else float("nan")
         print(f"{label:<26}{a:>12.4g}{b:>14.4g}{ratio:>9.3g}")
     print(f"{'command latency p50 [ms]':<26}{hal['latency_p50_ms']:>12.4g}")
     print(f"{'command latency p99 [ms]':<26}{hal['latency_p99_ms']:>12.4g}")
