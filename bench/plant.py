@@ -151,7 +151,7 @@ def main() -> dict[str, float]:
     for label, value, base, base_name, met in rows:
         verdict = "" if met is None else ("goal met" if met else "goal NOT met")
         ratio = value / base if base > 0 else math.inf
-        print(f"{label:36s} {value:9.2f} {base:9.2f} {ratio:7.2f}  {base_name}; {verdict}")
+        print(f"{label:36s} {value:9.3g} {base:9.3g} {ratio:7.3g}  {base_name}; {verdict}")
     print("goals: plant <= 50 us (stretch 20 us), derive <= 5 us, closure <= 0.5 %")
     return {
         "plant_step_us": plant,

@@ -53,6 +53,9 @@ class JointLoad(NamedTuple):
 
 
 FREE_LIMB = JointLoad()
+# Stop damping ramps in over this penetration (a continuous force: see SeaPlant.step)
+END_STOP_DAMPING_DEPTH = 2.0e-4  # ball-screw end stops [m]
+STOP_DAMPING_DEPTH = math.radians(0.5)  # joint range-of-motion stops [rad]
 
 
 class EnergyTerms(NamedTuple):
@@ -167,7 +170,8 @@ class SeaPlant:
         self._tau_th = m.thermal_time_constant
         self._rth = m.thermal_resistance
         self.substeps = 1
-        self.iterations = 3  # force evaluations per substep (implicit-midpoint fixed point)
+        self.iterations = 2  # force evaluations per substep (implicit-midpoint fixed point)
+        self._dw = (0.0, 0.0)  # velocity changes of the last substep (the next first guess)
         # state
         self.motor_angle = 0.0  # [rad], true (no encoder offset)
         self.motor_velocity = 0.0  # [rad/s]
@@ -198,6 +202,7 @@ class SeaPlant:
         self.joint_velocity = 0.0
         self.motor_velocity = 0.0
         self.current = 0.0
+        self._dw = (0.0, 0.0)
 
     def frequency_bound(self, load_stiffness: float = 0.0) -> float:
         """Upper bound of the plant's angular frequencies [rad/s] over the range of motion:
@@ -277,6 +282,7 @@ class SeaPlant:
         bm = b
         wm1 = wm = self.motor_velocity
         wj1 = wj = self.joint_velocity
+        dwm, dwj = self._dw
         dth_ref = h * w_ref
         # bridge
         enabled = current is not None
@@ -308,8 +314,8 @@ class SeaPlant:
                 i = 0.0
             # Implicit midpoint: forces at the midpoint of the substep, found by fixed-point
             # iteration from the explicit (Verlet) guess; the last pass books the work.
-            wm1 = wm
-            wj1 = wj
+            wm1 = wm + dwm  # guess: the velocity change of the previous substep
+            wj1 = wj + dwj
             for it in range(iters):
                 pm = wm1
                 pj = wj1
@@ -369,7 +375,12 @@ class SeaPlant:
                 n0 = ratio * qm
                 n1 = 2.0 * nut - n0
                 if n0 < nut_lo or n1 < nut_lo or n0 > nut_hi or n1 > nut_hi:
-                    bm = b + c_end
+                    # damping grows with penetration (continuous, so the fixed point does
+                    # not flip between "in" and "out" of the stop)
+                    pen = nut_lo - nut if nut < nut_lo else (nut - nut_hi if nut > nut_hi else 0.0)
+                    bm = b + c_end * (
+                        pen / END_STOP_DAMPING_DEPTH if pen < END_STOP_DAMPING_DEPTH else 1.0
+                    )
                     dn = n1 - n0
                     if abs(dn) > 1e-15:
                         q_end = -(self._end_energy(n1) - self._end_energy(n0)) / dn * ratio
@@ -398,11 +409,13 @@ class SeaPlant:
                     tau_static = tau_ff + Kl * (th_ref - qj_h) + Bl * w_ref
                     damp = Bl
                     if qj_h < stop_lo:
-                        tau_static += ks * (stop_lo - qj_h)
-                        damp += bs
+                        pen = stop_lo - qj_h
+                        tau_static += ks * pen
+                        damp += bs * (pen / STOP_DAMPING_DEPTH if pen < STOP_DAMPING_DEPTH else 1.0)
                     elif qj_h > stop_hi:
-                        tau_static += ks * (stop_hi - qj_h)
-                        damp += bs
+                        pen = qj_h - stop_hi
+                        tau_static -= ks * pen
+                        damp += bs * (pen / STOP_DAMPING_DEPTH if pen < STOP_DAMPING_DEPTH else 1.0)
                     wj1 = (I * wj + h * (tau_dev + tau_static - 0.5 * damp * wj)) / (I + hh * damp)
                 # converged: the guess moved the midpoint by < 0.1 % of the velocity change
                 if (
@@ -434,6 +447,8 @@ class SeaPlant:
                 e1 = g0 * math.cos(b1) + g2 + ratio * qm
                 f1 = g0 * math.sin(b1) - g4
                 x0 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
+            dwm = wm1 - wm
+            dwj = wj1 - wj
             wm = wm1
             wj = wj1
             # electrical books of this substep
@@ -449,6 +464,7 @@ class SeaPlant:
 
         self.motor_angle = qm
         self.motor_velocity = wm
+        self._dw = (dwm, dwj)
         self.joint_angle = qj
         self.joint_velocity = wj
         self.current = i_prev
