@@ -141,5 +141,7 @@ def test_params_yaml_is_a_params_file() -> None:
     text = params_yaml("/ankle_controller", {"clock": "lockstep", "gains.k": 2.5, "j": (1, 2)})
     doc = yaml.safe_load(text)
     assert doc == {
-        "ankle_controller": {"ros__parameters": {"clock": "lockstep", "gains": {"k": 2.5}, "j": [1, 2]}}
+        "ankle_controller": {
+            "ros__parameters": {"clock": "lockstep", "gains": {"k": 2.5}, "j": [1, 2]}
+        }
     }

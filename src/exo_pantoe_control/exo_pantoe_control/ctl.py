@@ -12,9 +12,13 @@ import argparse
 import os
 import sys
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from .ctl_cmds.errors import CtlError
 from .ctl_cmds.parser import build_parser
+
+if TYPE_CHECKING:
+    from .ctl_cmds.session import Session
 
 # Commands that run until Ctrl-C (or --count / --duration): Ctrl-C there is the normal end.
 _STREAMING = {("topic", "echo"), ("topic", "hz"), ("estop", None)}
@@ -43,15 +47,20 @@ def _handler(args: argparse.Namespace) -> Callable[..., int]:
     return topic.cmd_topic
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, session: Session | None = None) -> int:
+    """Run one command; the exit status. `session` lets a caller (tests, scripts that issue
+    many commands) reuse one ROS session, and so one discovery, across commands."""
     args = build_parser().parse_args(argv)
     streaming = (args.command, getattr(args, "action", None)) in _STREAMING
     try:
         handler = _handler(args)
+        if session is not None:
+            session.timeout = args.timeout
+            return handler(session, args)
         from .ctl_cmds.session import Session
 
-        with Session(args.timeout, args.domain_id) as session:
-            return handler(session, args)
+        with Session(args.timeout, args.domain_id) as own:
+            return handler(own, args)
     except CtlError as exc:
         sys.stdout.flush()
         print(f"exo-pantoe-ctl: {exc}", file=sys.stderr)

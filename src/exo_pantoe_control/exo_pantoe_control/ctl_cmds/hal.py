@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from rclpy.duration import Duration
 from std_msgs.msg import Bool
@@ -45,6 +46,13 @@ def cmd_trigger(s: Session, args: argparse.Namespace) -> int:
 
 def _estop_topic(s: Session, engaged: bool, hold: bool) -> int:
     pub = s.node.create_publisher(Bool, topics.ESTOP, LATCHED_QOS)
+    try:
+        return _publish_estop(s, pub, engaged, hold)
+    finally:
+        s.node.destroy_publisher(pub)
+
+
+def _publish_estop(s: Session, pub: Any, engaged: bool, hold: bool) -> int:
     if not s.wait_for(lambda: pub.get_subscription_count() > 0) and not hold:
         raise CtlError(
             f"nobody subscribes to {topics.ESTOP} within {s.timeout:g} s: "

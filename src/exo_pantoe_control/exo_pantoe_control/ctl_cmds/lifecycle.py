@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import sys
+import time
 
 from lifecycle_msgs.srv import ChangeState, GetAvailableTransitions, GetState
 from rclpy.node import NodeNameNonExistentError
@@ -69,34 +71,39 @@ def cmd_state(s: Session, args: argparse.Namespace) -> int:
 
 
 def cmd_nodes(s: Session, args: argparse.Namespace) -> int:
-    names = s.settle(lambda: s.node_names(hidden=args.all))
-    futures = {}
-    clients = []
-    for name in names:
-        if s.has_service(name, f"{name}/get_state"):
-            client = s.node.create_client(GetState, f"{name}/get_state")
-            clients.append(client)
-            futures[name] = client.call_async(GetState.Request())
-    # Ask every lifecycle node at once; one slow node costs one timeout, not one each.
-    s.wait_for(lambda: _spin_until_done(s, futures.values()))
+    own = s.node.get_fully_qualified_name()
+    names = s.settle(lambda: [n for n in s.node_names(hidden=args.all) if n != own])
+    if not names:
+        print(f"no nodes within {s.timeout:g} s", file=sys.stderr)
+    clients = {
+        name: s.client(GetState, f"{name}/get_state")
+        for name in names
+        if s.has_service(name, f"{name}/get_state")
+    }
+    # A request sent before its client matched the service is lost: wait for all, then ask
+    # every lifecycle node at once (one slow node costs one timeout, not one each).
+    s.wait_for(lambda: all(c.service_is_ready() for c in clients.values()))
+    futures = {
+        name: c.call_async(GetState.Request())
+        for name, c in clients.items()
+        if c.service_is_ready()
+    }
+    deadline = time.monotonic() + s.timeout
+    for fut in futures.values():
+        s.executor.spin_until_future_complete(
+            fut, timeout_sec=max(0.0, deadline - time.monotonic())
+        )
     for name in names:
         fut = futures.get(name)
-        if fut is None:
-            print(name)
+        if name in clients and fut is None:
+            print(f"{name} [get_state not reachable]")
+        elif fut is None:
+            print(name)  # not a lifecycle node
         elif fut.done():
             print(f"{name} [{fut.result().current_state.label}]")
         else:
             print(f"{name} [no answer from get_state]")
-    for client in clients:
-        s.node.destroy_client(client)
     return 0
-
-
-def _spin_until_done(s: Session, futures: object) -> bool:
-    pending = [f for f in futures if not f.done()]  # type: ignore[attr-defined]
-    if pending:
-        s.spin_once(0.05)
-    return all(f.done() for f in futures)  # type: ignore[attr-defined]
 
 
 def _targets(s: Session, given: list[str]) -> list[str]:
@@ -104,7 +111,10 @@ def _targets(s: Session, given: list[str]) -> list[str]:
     if given:
         return startup_order([s.wait_for_node(n) for n in given])
     wanted = [fqn(n) for n in STARTUP_ORDER]
-    running = s.settle(lambda: [n for n in wanted if n in s.node_names()])
+    running = s.settle(
+        lambda: [n for n in wanted if n in s.node_names()],
+        complete=lambda found: len(found) == len(wanted),
+    )
     if not running:
         raise NodeNotFoundError(
             f"none of the stack nodes ({', '.join(STARTUP_ORDER)}) is running "
@@ -171,6 +181,8 @@ def _report_hal_subscribers(s: Session, hal: str) -> None:
     except NodeNameNonExistentError as exc:
         raise NodeNotFoundError(f"{hal} left the graph before its activation") from exc
     stack_topics = [t for t in published if t.startswith("/exo/")]
+    if not stack_topics:
+        return
     counts = s.settle(lambda: [s.node.count_subscribers(t) for t in stack_topics])
     for topic, n in zip(stack_topics, counts, strict=True):
         print(f"{hal}: {topic} has {n} subscriber(s)")

@@ -43,14 +43,15 @@ def get_values(s: Session, node: str, names: list[str]) -> list[ParameterValue]:
 
 
 def _get_one(s: Session, node: str, name: str) -> ParameterValue:
-    (pv,) = get_values(s, node, [name])
-    if pv.type == ParameterType.PARAMETER_NOT_SET:
-        known = list_names(s, node)
-        if name not in known:
-            raise BadValueError(
-                f"{node} has no parameter {name!r} (`exo-pantoe-ctl param list {node}`)"
-            )
-    return pv
+    got = get_values(s, node, [name])
+    # rclpy answers an undeclared name with no values, rclcpp with a NOT_SET value.
+    if not got or (
+        got[0].type == ParameterType.PARAMETER_NOT_SET and name not in list_names(s, node)
+    ):
+        raise BadValueError(
+            f"{node} has no parameter {name!r} (`exo-pantoe-ctl param list {node}`)"
+        )
+    return got[0]
 
 
 def cmd_param(s: Session, args: argparse.Namespace) -> int:

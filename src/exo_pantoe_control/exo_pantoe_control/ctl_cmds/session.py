@@ -22,7 +22,7 @@ from rclpy.signals import SignalHandlerOptions
 from .errors import NodeNotFoundError, ServiceTimeoutError, UnknownTopicError
 
 POLL = 0.05  # graph polling period [s]
-SETTLE = 0.5  # the graph counts as discovered once unchanged this long [s]
+SETTLE = 0.75  # the graph counts as discovered once unchanged this long [s]
 
 
 def fqn(node: str) -> str:
@@ -48,11 +48,15 @@ class Session:
         )
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
+        self._clients: dict[tuple[Any, str], Any] = {}
 
     def close(self) -> None:
         self.executor.shutdown(timeout_sec=1.0)
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
+        # Finalise the DDS participant now, not at garbage collection: in a long-lived process
+        # (tests, a notebook) a lingering participant keeps announcing this node.
+        self.context.destroy()
 
     def __enter__(self) -> Session:
         return self
@@ -74,14 +78,22 @@ class Session:
             names.append(("" if ns == "/" else ns) + "/" + name)
         return sorted(set(names))
 
-    def settle(self, probe: Callable[[], Any]) -> Any:
-        """`probe()` once its answer stopped changing for SETTLE s (at most the timeout)."""
+    def settle(
+        self, probe: Callable[[], Any], complete: Callable[[Any], bool] | None = None
+    ) -> Any:
+        """`probe()` once it is non-empty and stopped changing for SETTLE s (or is `complete`).
+
+        Discovery starts from nothing in a new process, so an empty answer is waited on (up
+        to the timeout) before it is believed.
+        """
         start = time.monotonic()
         last = probe()
         changed = start
         while True:
             now = time.monotonic()
-            if now - changed >= SETTLE or now - start >= self.timeout:
+            if complete is not None and complete(last):
+                return last
+            if now - start >= self.timeout or (last and now - changed >= SETTLE):
                 return last
             time.sleep(POLL)
             current = probe()
@@ -150,24 +162,30 @@ class Session:
         )
 
     # -- services ----------------------------------------------------------------------------
+    def client(self, srv_type: Any, service: str) -> Any:
+        """One client per service for the whole session.
+
+        Reused, not re-created per call: with Fast DDS, a client created right after another
+        one of the same service was destroyed sometimes never gets its responses.
+        """
+        key = (srv_type, service)
+        if key not in self._clients:
+            self._clients[key] = self.node.create_client(srv_type, service)
+        return self._clients[key]
+
     def call(self, srv_type: Any, service: str, request: Any) -> Any:
         """Call `service` and return its response, or raise naming what did not answer."""
-        client = self.node.create_client(srv_type, service)
-        try:
-            if not client.wait_for_service(timeout_sec=self.timeout):
-                raise ServiceTimeoutError(
-                    f"service {service} is not available within {self.timeout:g} s"
-                )
-            future = client.call_async(request)
-            self.executor.spin_until_future_complete(future, timeout_sec=self.timeout)
-            if not future.done():
-                client.remove_pending_request(future)
-                raise ServiceTimeoutError(
-                    f"service {service} did not answer within {self.timeout:g} s"
-                )
-            return future.result()
-        finally:
-            self.node.destroy_client(client)
+        client = self.client(srv_type, service)
+        if not self.wait_for(client.service_is_ready):
+            raise ServiceTimeoutError(
+                f"service {service} is not available within {self.timeout:g} s"
+            )
+        future = client.call_async(request)
+        self.executor.spin_until_future_complete(future, timeout_sec=self.timeout)
+        if not future.done():
+            client.remove_pending_request(future)
+            raise ServiceTimeoutError(f"service {service} did not answer within {self.timeout:g} s")
+        return future.result()
 
     def spin_once(self, timeout: float) -> None:
         self.executor.spin_once(timeout_sec=timeout)

@@ -15,6 +15,7 @@ from .parser import topic_name
 from .rate import RateWindow
 from .session import Session, import_message
 
+_UNKNOWN = "_NODE_NAME_UNKNOWN_"  # rmw's placeholder until the owning node is discovered
 REPORT_PERIOD = 1.0  # `topic hz` prints every second, as `ros2 topic hz` does [s]
 
 
@@ -53,18 +54,28 @@ def _echo(
         sys.stdout.flush()
         printed += 1
 
-    s.node.create_subscription(msg_type, topic, on_message, s.subscriber_qos(topic))
-    while count is None or printed < count:
-        s.spin_once(0.1)
+    sub = s.node.create_subscription(msg_type, topic, on_message, s.subscriber_qos(topic))
+    try:
+        while count is None or printed < count:
+            s.spin_once(0.1)
+    finally:
+        s.node.destroy_subscription(sub)
     return 0
 
 
 def _hz(s: Session, topic: str, msg_type: Any, window: int, duration: float | None) -> int:
     rate = RateWindow(window)
     # raw=True: no deserialisation, so a 1 kHz topic costs one timestamp per message.
-    s.node.create_subscription(
+    sub = s.node.create_subscription(
         msg_type, topic, lambda _raw: rate.add(time.monotonic()), s.subscriber_qos(topic), raw=True
     )
+    try:
+        return _measure(s, topic, rate, duration)
+    finally:
+        s.node.destroy_subscription(sub)
+
+
+def _measure(s: Session, topic: str, rate: RateWindow, duration: float | None) -> int:
     start = time.monotonic()
     if duration is not None:
         while time.monotonic() - start < duration:
@@ -95,8 +106,15 @@ def _qos_text(qos: QoSProfile) -> str:
 
 
 def _info(s: Session, topic: str, type_name: str) -> int:
-    pubs = s.node.get_publishers_info_by_topic(topic)
-    subs = s.node.get_subscriptions_info_by_topic(topic)
+    def endpoints() -> tuple[list[Any], list[Any]]:
+        return (
+            s.node.get_publishers_info_by_topic(topic),
+            s.node.get_subscriptions_info_by_topic(topic),
+        )
+
+    # An endpoint is discovered before the node owning it is: wait for the owners' names.
+    s.wait_for(lambda: all(e.node_name != _UNKNOWN for group in endpoints() for e in group))
+    pubs, subs = endpoints()
     lines = [f"type: {type_name}", f"publishers: {len(pubs)}"]
     for e in pubs:
         lines.append(f"  {_endpoint(e.node_namespace, e.node_name)}: {_qos_text(e.qos_profile)}")

@@ -1,0 +1,150 @@
+"""Small in-test stand-ins for the stack's nodes: lifecycle nodes with a parameter, the HAL's
+Trigger services, an /exo/estop subscriber and a 100 Hz publisher, spun in a thread on a
+context of their own (so `exo-pantoe-ctl`'s session in the same process is a separate
+participant, as it is for a user)."""
+
+from __future__ import annotations
+
+import gc
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.lifecycle import Node as LifecycleNode
+from rclpy.lifecycle import State, TransitionCallbackReturn
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
+
+from exo_pantoe_control.common import params, topics
+from exo_pantoe_control.common.qos import LATCHED_QOS, STATE_QOS
+
+GAIN = params.ParamSpec("gain", 1.0, "stiffness gain [-]", min=0.0, max=10.0)
+MODE = params.ParamSpec("clock", "realtime", "clock mode", choices=("realtime", "lockstep"))
+FAIL = params.ParamSpec("fail_configure", False, "make on_configure fail (test hook)")
+SPECS = [GAIN, MODE, FAIL]
+
+
+class FakeNode(LifecycleNode):
+    def __init__(self, name: str, context: Context, journal: list[str]) -> None:
+        super().__init__(name, context=context)
+        self.journal = journal
+        params.declare(self, SPECS)
+        params.install_validation(self, SPECS)
+        self.estops: list[bool] = []
+        self.triggers: list[str] = []
+        self.refuse_reset = False
+        if name == topics.HARDWARE_NODE:
+            for service in ("reset_fault", "calibrate", "estop"):
+                self.create_service(Trigger, f"~/{service}", self._trigger(service))
+            self.create_subscription(Bool, topics.ESTOP, self._on_estop, LATCHED_QOS)
+
+    def _trigger(self, service: str) -> Any:
+        def callback(_req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
+            self.triggers.append(service)
+            if service == "reset_fault" and self.refuse_reset:
+                resp.success = False
+                resp.message = "e-stop still engaged on /exo/estop"
+            else:
+                resp.success = True
+                resp.message = f"{service} done"
+            return resp
+
+        return callback
+
+    def _on_estop(self, msg: Bool) -> None:
+        self.estops.append(bool(msg.data))
+
+    def _log(self, transition: str) -> None:
+        self.journal.append(f"{self.get_name()}:{transition}")
+
+    def on_configure(self, state: State) -> TransitionCallbackReturn:
+        self._log("configure")
+        if self.get_parameter("fail_configure").value:
+            return TransitionCallbackReturn.FAILURE
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: State) -> TransitionCallbackReturn:
+        self._log("activate")
+        return super().on_activate(state)
+
+    def on_deactivate(self, state: State) -> TransitionCallbackReturn:
+        self._log("deactivate")
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: State) -> TransitionCallbackReturn:
+        self._log("cleanup")
+        return TransitionCallbackReturn.SUCCESS
+
+
+class FakeStack:
+    def __init__(self, context: Context) -> None:
+        self.context = context
+        self.journal: list[str] = []
+        self.nodes: dict[str, FakeNode] = {}
+        self.extra: list[Any] = []
+        self.executor = MultiThreadedExecutor(num_threads=2, context=context)
+
+    def add(self, name: str) -> FakeNode:
+        node = FakeNode(name, self.context, self.journal)
+        self.nodes[name] = node
+        self.executor.add_node(node)
+        return node
+
+    def add_publisher(self, hz: float = 100.0) -> None:
+        """A plain node publishing exo_pantoe_msgs/GaitPhase on /exo/gait_phase at `hz`."""
+        from exo_pantoe_msgs.msg import GaitPhase
+
+        node = rclpy.create_node("fake_publisher", context=self.context)
+        pub = node.create_publisher(GaitPhase, topics.GAIT_PHASE, STATE_QOS)
+        count = [0]
+
+        def tick() -> None:
+            msg = GaitPhase(seq=count[0], tick=count[0], phase=GaitPhase.PHASE_SWING)
+            msg.reason = "fake"
+            pub.publish(msg)
+            count[0] += 1
+
+        node.create_timer(1.0 / hz, tick)
+        self.extra.append(node)
+        self.executor.add_node(node)
+
+
+@contextmanager
+def fake_stack(*names: str, publisher: bool = False) -> Iterator[FakeStack]:
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    stack = FakeStack(context)
+    for name in names:
+        stack.add(name)
+    if publisher:
+        stack.add_publisher()
+    thread = threading.Thread(target=_spin, args=(stack,), daemon=True)
+    thread.start()
+    try:
+        yield stack
+    finally:
+        stack.executor.shutdown(timeout_sec=2.0)
+        thread.join(timeout=5.0)
+        # Destroy the nodes before the context: a later test must not see them in its graph.
+        for node in [*stack.nodes.values(), *stack.extra]:
+            node.destroy_node()
+        # The executor's guard conditions hold the context (and so the DDS participant):
+        # drop it, collect, and only then destroy the context.
+        del stack.executor
+        stack.nodes.clear()
+        stack.extra.clear()
+        gc.collect()
+        rclpy.try_shutdown(context=context)
+        context.destroy()
+
+
+def _spin(stack: FakeStack) -> None:
+    try:
+        stack.executor.spin()
+    except rclpy.executors.ExternalShutdownException:
+        return

@@ -1,0 +1,130 @@
+"""`topic list|info|echo|hz` against a 100 Hz publisher; HAL services and /exo/estop."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+import yaml
+
+from exo_pantoe_control.ctl import main
+
+from .conftest import Ctl
+from .fake_stack import fake_stack
+
+pytestmark = pytest.mark.ros
+
+
+def test_topic_list_info(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
+    with fake_stack("hardware_node", publisher=True):
+        assert ctl("topic", "info", "/exo/gait_phase") == 0
+        out = capsys.readouterr().out
+        assert "type: exo_pantoe_msgs/msg/GaitPhase" in out
+        assert "publishers: 1" in out
+        assert "/fake_publisher: reliable, volatile" in out
+        assert ctl("topic", "list") == 0
+        lines = capsys.readouterr().out.splitlines()
+        assert "/exo/gait_phase [exo_pantoe_msgs/msg/GaitPhase]" in lines
+        assert "/exo/estop [std_msgs/msg/Bool]" in lines
+
+
+def test_echo_count_and_field(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
+    with fake_stack(publisher=True):
+        assert ctl("topic", "echo", "/exo/gait_phase", "--count", "3") == 0
+        docs = [d for d in capsys.readouterr().out.split("---\n") if d.strip()]
+        assert len(docs) == 3
+        msgs = [yaml.safe_load(d) for d in docs]
+        assert all(m["reason"] == "fake" and m["phase"] == 5 for m in msgs)
+        assert [m["seq"] for m in msgs] == sorted(m["seq"] for m in msgs)
+        assert set(msgs[0]["header"]) == {"stamp", "frame_id"}
+
+        assert ctl("topic", "echo", "exo/gait_phase", "--count", "2", "--field", "reason") == 0
+        assert capsys.readouterr().out == "fake\n---\nfake\n---\n"
+
+        assert ctl("topic", "echo", "/exo/gait_phase", "--field", "phse") == 2
+        err = capsys.readouterr().err
+        assert "no field 'phse' in exo_pantoe_msgs/msg/GaitPhase" in err
+
+
+def test_hz_of_a_100_hz_publisher(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
+    with fake_stack(publisher=True):
+        assert ctl("topic", "hz", "/exo/gait_phase", "--duration", "2") == 0
+        out = capsys.readouterr().out
+        rate = float(out.split("average rate:")[1].split()[0])
+        # A loose band: the machine is shared and noisy; it must still not be 10 or 1000 Hz.
+        assert 50.0 <= rate <= 200.0, out
+
+
+def test_unknown_topic(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["--timeout", "0.5", "topic", "echo", "/exo/nothing"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (
+        "exo-pantoe-ctl: no topic /exo/nothing in the graph within 0.5 s "
+        "(`exo-pantoe-ctl topic list` shows the topics)"
+    )
+
+
+def test_hal_trigger_services(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
+    with fake_stack("hardware_node") as stack:
+        hal = stack.nodes["hardware_node"]
+        assert ctl("reset-fault") == 0
+        assert capsys.readouterr().out.strip() == "/hardware_node/reset_fault: ok: reset_fault done"
+        assert ctl("calibrate") == 0
+        assert ctl("estop") == 0
+        assert "until `exo-pantoe-ctl reset-fault`" in capsys.readouterr().out
+        assert hal.triggers == ["reset_fault", "calibrate", "estop"]
+        hal.refuse_reset = True
+        assert ctl("reset-fault") == 2
+        assert capsys.readouterr().err.strip() == (
+            "exo-pantoe-ctl: /hardware_node/reset_fault refused: e-stop still engaged on /exo/estop"
+        )
+
+
+def test_hal_missing_on_another_domain(capsys: pytest.CaptureFixture[str]) -> None:
+    with fake_stack("hardware_node"):
+        # The HAL runs on this run's domain; --domain-id points the CLI elsewhere.
+        other = str(200 + (int(os.environ["ROS_DOMAIN_ID"]) + 1) % 30)
+        assert main(["--timeout", "0.5", "--domain-id", other, "reset-fault"]) == 2
+    err = capsys.readouterr().err
+    assert f"no node /hardware_node in the graph within 0.5 s (ROS_DOMAIN_ID={other};" in err
+
+
+def test_estop_topic_and_release(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
+    with fake_stack("hardware_node") as stack:
+        hal = stack.nodes["hardware_node"]
+        assert ctl("estop", "--topic") == 0
+        assert "published True (e-stop) to 1 subscriber(s)" in capsys.readouterr().out
+        assert ctl("estop", "--release") == 0
+        out = capsys.readouterr().out
+        assert "published False (release)" in out
+        assert "reset-fault" in out
+        deadline = time.monotonic() + 5.0
+        while hal.estops != [True, False] and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert hal.estops == [True, False]
+
+
+def test_ctrl_c_during_echo_exits_0_quietly() -> None:
+    with fake_stack(publisher=True):
+        proc = subprocess.Popen(
+            ["exo-pantoe-ctl", "topic", "echo", "/exo/gait_phase", "--field", "seq"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=os.environ.copy(),
+        )
+        try:
+            assert proc.stdout is not None
+            first = proc.stdout.readline()  # a message arrived: it is echoing
+            assert first.strip().isdigit()
+            proc.send_signal(signal.SIGINT)
+            _, err = proc.communicate(timeout=10)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert proc.returncode == 0
+        assert "Traceback" not in err
+        assert err == ""
