@@ -9,7 +9,7 @@ Figures, each beside a baseline measured in this run:
 * the whole `sim` backend (wearer + both plants + sensors + ground truth), write + read [us].
 * energy closure over one stride with assist currents: worst per-tick |residual| / sum of the
   terms' magnitudes; goal <= 0.5 %.
-Timing is the best of several repeats (the machine is shared); run `python bench/plant.py`.
+Timing is the best of 40 short chunks (the machine is shared); run `python bench/plant.py`.
 """
 
 from __future__ import annotations
@@ -32,8 +32,8 @@ from exo_pantoe_control.hardware.backend import JointCommand  # noqa: E402
 from exo_pantoe_sim.backend import SimBackend  # noqa: E402
 from exo_pantoe_sim.sea import JointLoad  # noqa: E402
 
-TICKS = 5000
-REPEATS = 5
+TICKS = 500  # per timed chunk: short, so that the best chunk escaped the other agents
+REPEATS = 40
 DT = 1e-3
 
 

@@ -111,7 +111,7 @@ class PlantOptions:
     stop_stiffness: float = 50.0  # [N m/rad]
     stop_damping: float = 0.5  # [N m s/rad] (only while in a stop)
     ambient_temperature: float = 298.15  # [K]
-    end_stop_stiffness: float = 2.0e5  # ball-screw end stops at the nut travel limits [N/m]
+    end_stop_stiffness: float = 5.0e4  # ball-screw end bumpers at the nut travel limits [N/m]
     end_stop_damping_ratio: float = 0.3  # of the rotor against the end stop [-]
 
 
