@@ -123,13 +123,15 @@ class Probe(Node):
 
 
 class Harness:
-    def __init__(self, overrides: dict[str, Any], backend: ScriptedBackend) -> None:
+    def __init__(self, overrides: dict[str, Any], backend: ScriptedBackend | None) -> None:
         self.context = Context()
         rclpy.init(context=self.context)
         self.backend = backend
         params = [Parameter(k, value=v) for k, v in overrides.items()]
+        # backend None: the node finds the backend by name through the entry points.
+        factory = None if backend is None else (lambda name: backend)
         self.hal = HardwareNode(
-            backend_factory=lambda name: backend, context=self.context, parameter_overrides=params
+            backend_factory=factory, context=self.context, parameter_overrides=params
         )
         self.probe = Probe(self.context)
         # One thread, as in production (common.node_main): transitions requested through the
@@ -164,10 +166,12 @@ class Harness:
 def make() -> Iterator[Callable[..., Harness]]:
     made: list[Harness] = []
 
-    def factory(backend: ScriptedBackend | None = None, **overrides: Any) -> Harness:
+    def factory(
+        scripted: ScriptedBackend | None = None, registered: bool = False, **overrides: Any
+    ) -> Harness:
         base = {"clock": "lockstep", "backend": "scripted", "lockstep_wait_timeout": 0.5}
         base.update(overrides)
-        h = Harness(base, backend or ScriptedBackend())
+        h = Harness(base, None if registered else (scripted or ScriptedBackend()))
         made.append(h)
         return h
 
@@ -296,7 +300,7 @@ def test_estop_topic_and_service_latch_and_current_stays_zero(
 def test_frozen_backend_reported_on_diagnostics(make: Callable[..., Harness]) -> None:
     backend = ScriptedBackend()
     backend.frozen = True
-    h = make(backend=backend, diagnostics_rate_hz=10.0)
+    h = make(scripted=backend, diagnostics_rate_hz=10.0)
     h.probe.answer = echo()
     h.configure_and_activate()
 
@@ -329,7 +333,7 @@ def test_bad_parameter_refused_at_configure_naming_it(
 
 def test_calibrate_service_zeroes_and_stores(make: Callable[..., Harness], tmp_path: Any) -> None:
     path = tmp_path / "cal.yaml"
-    h = make(backend=ScriptedBackend(encoder_offset=500), calibration_file=str(path))
+    h = make(scripted=ScriptedBackend(encoder_offset=500), calibration_file=str(path))
     assert h.hal.trigger_configure() == OK
     reply = h.probe.call(topics.CALIBRATE_SERVICE)
     assert reply.success, reply.message

@@ -539,6 +539,12 @@ class HardwareNode(Node):
         truth = core.last.ground_truth if core.last is not None else None
         if truth is not None:
             loop["stride"] = truth.stride
+        latched = [
+            f"{j}: {(core.safety.status(j) & LATCHED_FAULTS).name}"
+            for j in JOINTS
+            if core.safety.status(j) & LATCHED_FAULTS
+        ]
+        loop["fault"] = "; ".join(latched) or "none"
         level, message = _OK, "running" if self._active else "inactive"
         if self._mode is ClockMode.REALTIME:
             loop.update(self.loop_stats())
