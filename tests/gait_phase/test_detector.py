@@ -46,8 +46,9 @@ def test_every_event_once_per_stride_on_shapes_the_simulator_lacks(shape, sensor
     for ev, s in sc.items():
         assert s.missed == 0, (ev, s.summary())
         assert s.false == 0, (ev, s.summary())
-    # a heel bounce shorter than confirm_time is not a contact: HS comes with the second touch
-    hs_tol = 0.015 if shape == "double_bump" else 0.010
+    # a heel bounce shorter than confirm_time is not a contact: HS comes with the second
+    # touch; a slow loading ramp crosses the contact level later (onset extrapolation helps)
+    hs_tol = 0.015 if shape in ("double_bump", "slow_loading") else 0.010
     assert sc[Event.HS].summary()["stamp_median"] < hs_tol
     assert sc[Event.TO].summary()["stamp_median"] < 0.010
     assert sc[Event.HS].summary()["stamp_p95"] < 0.025

@@ -89,6 +89,7 @@ FIELD_NAMES = {
 NO_HS_YET = "no heel strike yet"
 FALLBACK_SLACK_PERCENT = 8.0  # wait this much past the normative time before falling back
 BASELINE_TAU = 0.05  # [s] averaging of the unloaded (swing) foot load
+BASELINE_SETTLE = 0.05  # [s] after TO before the swing load counts as the baseline
 BASELINE_LIMIT_BW = 0.03  # the swing baseline is never taken above this [BW]
 
 
@@ -233,7 +234,13 @@ class GaitPhaseDetector:
             load = s.vertical_load
         # Contact is judged against the load seen in swing: clipped FSR noise, a residual zero
         # offset or drift would otherwise sit on the (low) toe-off threshold.
-        if (self.phase is Phase.SWING or self.phase is Phase.UNKNOWN) and not self._contact.state:
+        # Only well into swing (the toe-off tail has died away) and only samples below the
+        # contact level (the start of the next loading ramp must not lift the baseline).
+        quiet = not self._contact.state and load - self._baseline < self._contact.on
+        settled = self.phase is Phase.UNKNOWN or (
+            self.phase is Phase.SWING and t - self._t_entry > BASELINE_SETTLE
+        )
+        if quiet and settled:
             a = 1.0 - math.exp(-(t - self._t_base) / BASELINE_TAU) if self._t_base < t else 1.0
             lim = BASELINE_LIMIT_BW * self.p.body_weight
             self._baseline = min(lim, max(-lim, self._baseline + a * (load - self._baseline)))
