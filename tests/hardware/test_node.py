@@ -126,7 +126,7 @@ class Harness:
     def __init__(self, overrides: dict[str, Any], backend: ScriptedBackend | None) -> None:
         self.context = Context()
         rclpy.init(context=self.context)
-        self.backend = backend
+        self._backend = backend
         params = [Parameter(k, value=v) for k, v in overrides.items()]
         # backend None: the node finds the backend by name through the entry points.
         factory = None if backend is None else (lambda name: backend)
@@ -141,6 +141,12 @@ class Harness:
         self.executor.add_node(self.probe)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
         self.thread.start()
+
+    @property
+    def backend(self) -> ScriptedBackend:
+        """The scripted backend (tests that use one)."""
+        assert self._backend is not None
+        return self._backend
 
     def matched(self) -> bool:
         hal_pubs = all(self.hal._pubs[j].subscription_count() > 0 for j in topics.JOINTS)
