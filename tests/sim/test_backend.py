@@ -169,3 +169,29 @@ def test_a_changed_dt_rechooses_substeps_and_stays_finite() -> None:
     fb = b.read()
     assert all(math.isfinite(r.spring_deflection) for r in fb.joints.values())
     assert b.plant("toe").substeps > 5
+
+
+@pytest.mark.parametrize("name", ["ankle", "toe"])
+def test_sign_chain_from_current_to_joint_motion(name: str) -> None:
+    """DESIGN.md's chain, end to end through the sim and the device description: + current ->
+    + motor angle -> spring extends (tension) -> joint torque = moment_arm x force < 0 (both
+    moment arms are negative here) -> the joint moves in the - sense of its angle."""
+    b = SimBackend()
+    b.configure({"seed": 1, "free_limb": True, "noise_scale": 0.0})
+    plant = b.plant(name)
+    joint = plant.joint
+    start = math.radians(20.0)
+    plant.reset(start)  # free limb: put the joint mid-range, spring relaxed
+    before = plant.motor_angle
+    commands = {j: JointCommand(None) for j in ("ankle", "toe")}
+    commands[name] = JointCommand(0.5 * joint.motor.peak_current)
+    for _ in range(30):
+        b.write(commands, DT)
+    assert plant.motor_angle > before
+    x = plant.spring_deflection()
+    assert x > 0.0
+    d = joint.derive(plant.motor_angle, plant.motor_velocity, x, 0.0)
+    assert d.spring_force > 0.0
+    assert d.moment_arm < 0.0
+    assert d.joint_torque < 0.0
+    assert plant.joint_angle < start
