@@ -298,6 +298,12 @@ class SeaPlant:
         x0 = self._deflection(qj, ratio * qm)
         ke0 = 0.5 * J * wm * wm
 
+        cos = math.cos
+        sin = math.sin
+        sqrt = math.sqrt
+        g00 = g0 * g0
+        g0x2 = 2.0 * g0
+        last_it = iters - 1
         copper = em = fric = screw = work = vsum = isum = losses = tload = tdev = 0.0
         for _ in range(n):
             # current this substep: ideal loop inside the voltage limit
@@ -319,25 +325,25 @@ class SeaPlant:
             for it in range(iters):
                 pm = wm1
                 pj = wj1
-                dqm = 0.5 * h * (wm + wm1)  # displacement over the substep (current guess)
-                dqj = 0.5 * h * (wj + wj1)
+                dqm = hh * (wm + wm1)  # displacement over the substep (current guess)
+                dqj = hh * (wj + wj1)
                 qm_h = qm + 0.5 * dqm
                 qj_h = qj + 0.5 * dqj
                 nut = ratio * qm_h
                 if ankle:
                     L = g2 + nut
                     phi = qj_h + g1
-                    c = math.cos(phi)
-                    Lc = math.sqrt(g0 * g0 + L * L - 2.0 * g0 * L * c)
-                    dx_dth = g0 * L * math.sin(phi) / Lc
+                    c = cos(phi)
+                    Lc = sqrt(g00 + L * L - g0x2 * L * c)
+                    dx_dth = g0 * L * sin(phi) / Lc
                     dx_dm = (L - g0 * c) / Lc * ratio
                 else:
                     beta = g1 + qj_h
-                    cb = math.cos(beta)
-                    sb = math.sin(beta)
+                    cb = cos(beta)
+                    sb = sin(beta)
                     a = g2 + nut
                     ddx = g0 * cb + a
-                    ell = math.sqrt(ddx * ddx + (g0 * sb - g4) ** 2)
+                    ell = sqrt(ddx * ddx + (g0 * sb - g4) ** 2)
                     dx_dth = g0 * (-a * sb - g4 * cb) / ell
                     dx_dm = ddx / ell * ratio
                 # Discrete gradient (Gonzalez): with x0, x1 the exact deflections at the ends
@@ -347,12 +353,12 @@ class SeaPlant:
                 q1j = qj + dqj
                 if ankle:
                     L1 = g2 + ratio * (qm + dqm)
-                    x1 = math.sqrt(g0 * g0 + L1 * L1 - 2.0 * g0 * L1 * math.cos(q1j + g1)) - x_rest
+                    x1 = sqrt(g00 + L1 * L1 - g0x2 * L1 * cos(q1j + g1)) - x_rest
                 else:
                     b1 = g1 + q1j
-                    e1 = g0 * math.cos(b1) + g2 + ratio * (qm + dqm)
-                    f1 = g0 * math.sin(b1) - g4
-                    x1 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
+                    e1 = g0 * cos(b1) + g2 + ratio * (qm + dqm)
+                    f1 = g0 * sin(b1) - g4
+                    x1 = sqrt(e1 * e1 + f1 * f1) - x_rest
                 dx = x1 - x0
                 nq = dqm * dqm + dqj * dqj
                 if nq > 1e-30:
@@ -392,9 +398,12 @@ class SeaPlant:
                 A = J + hh * bm
                 B = J * wm + h * (kt * i + q_m + q_end - 0.5 * bm * wm)
                 sgn = 1.0 if B > 0.0 else -1.0
-                cap_screw = (back_loss if sgn * q_m > 0.0 else fwd_loss) * abs(q_m)
+                cap_screw = (back_loss if sgn * q_m > 0.0 else fwd_loss) * (
+                    q_m if q_m > 0.0 else -q_m
+                )
                 cap = fc + cap_screw
-                if abs(B) <= h * cap:
+                hcap = h * cap
+                if -hcap <= B <= hcap:
                     wm1 = 0.0
                     f_applied = B / h
                 else:
@@ -419,7 +428,7 @@ class SeaPlant:
                     wj1 = (I * wj + h * (tau_dev + tau_static - 0.5 * damp * wj)) / (I + hh * damp)
                 # converged: the guess moved the midpoint by < 0.1 % of the velocity change
                 if (
-                    it
+                    0 < it < last_it
                     and abs(wm1 - pm) <= 1e-3 * abs(wm1 - wm) + 1e-9
                     and abs(wj1 - pj) <= 1e-3 * abs(wj1 - wj) + 1e-9
                 ):
@@ -441,12 +450,12 @@ class SeaPlant:
             # exact deflection at the substep's end: the next discrete gradient starts here
             if ankle:
                 L1 = g2 + ratio * qm
-                x0 = math.sqrt(g0 * g0 + L1 * L1 - 2.0 * g0 * L1 * math.cos(qj + g1)) - x_rest
+                x0 = sqrt(g00 + L1 * L1 - g0x2 * L1 * cos(qj + g1)) - x_rest
             else:
                 b1 = g1 + qj
-                e1 = g0 * math.cos(b1) + g2 + ratio * qm
-                f1 = g0 * math.sin(b1) - g4
-                x0 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
+                e1 = g0 * cos(b1) + g2 + ratio * qm
+                f1 = g0 * sin(b1) - g4
+                x0 = sqrt(e1 * e1 + f1 * f1) - x_rest
             dwm = wm1 - wm
             dwj = wj1 - wj
             wm = wm1
