@@ -113,6 +113,14 @@ class FakeStack:
         self.extra.append(node)
         self.executor.add_node(node)
 
+    def add_estop_button(self, pressed: bool) -> None:
+        """A node that published `pressed` on /exo/estop once, latched, before anyone listened."""
+        node = rclpy.create_node("fake_estop_button", context=self.context)
+        pub = node.create_publisher(Bool, topics.ESTOP, LATCHED_QOS)
+        pub.publish(Bool(data=pressed))
+        self.extra.append(node)
+        self.executor.add_node(node)
+
 
 @contextmanager
 def fake_stack(*names: str, publisher: bool = False) -> Iterator[FakeStack]:

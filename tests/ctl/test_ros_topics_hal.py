@@ -49,6 +49,17 @@ def test_echo_count_and_field(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> N
         assert "no field 'phse' in exo_pantoe_msgs/msg/GaitPhase" in err
 
 
+def test_echo_receives_a_latched_message_published_before_it_started(
+    ctl: Ctl, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with fake_stack() as stack:
+        stack.add_estop_button(pressed=True)
+        assert ctl("topic", "echo", "/exo/estop", "--count", "1") == 0
+        assert capsys.readouterr().out == "data: true\n---\n"
+        assert ctl("topic", "info", "/exo/estop") == 0
+        assert "/fake_estop_button: reliable, transient_local" in capsys.readouterr().out
+
+
 def test_hz_of_a_100_hz_publisher(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
     with fake_stack(publisher=True):
         assert ctl("topic", "hz", "/exo/gait_phase", "--duration", "2") == 0

@@ -184,7 +184,10 @@ class Session:
         self.executor.spin_until_future_complete(future, timeout_sec=self.timeout)
         if not future.done():
             client.remove_pending_request(future)
-            raise ServiceTimeoutError(f"service {service} did not answer within {self.timeout:g} s")
+            raise ServiceTimeoutError(
+                f"service {service} did not answer within {self.timeout:g} s "
+                "(a slow transition or calibration? raise --timeout)"
+            )
         return future.result()
 
     def spin_once(self, timeout: float) -> None:
