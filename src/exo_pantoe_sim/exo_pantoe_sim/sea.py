@@ -19,12 +19,14 @@ Model (docs/device.md, "Plant"):
 * Joint: I theta'' = tau_device + tau_load + tau_stops, with tau_load a linear impedance set
   per tick (the wearer's, or none for a free limb) and penalty stops just past the range of
   motion. Rigid plate: the joint is locked (theta = 0).
-Integration: position Verlet (drift-kick-drift) with `substeps` equal substeps per write.
-Forces are evaluated at the midpoint of each substep, so the work of every force is exactly
-(force at the midpoint) x (displacement), and the energy books close up to the midpoint-rule
-error of the linkage's curvature: `last_energy` holds the terms of the last write and
-tests/sim/test_sea_energy.py checks them. Plain floats + math in the step: a numpy call per
-substep would cost more than the whole physics.
+Integration: `substeps` equal substeps per write, each an implicit midpoint step solved by
+fixed-point iteration (`iterations` force evaluations, from an extrapolated guess). The spring
+uses a discrete gradient (force = energy difference / deflection difference between the exact
+ends of the substep, gradient corrected so grad . dq = dx), the stops a force continuous in the
+guess, so the work of every force is exactly its change of energy or its loss, up to the fixed
+point's residual: `last_energy` holds the terms of the last write and
+tests/sim/test_sea_energy.py checks that they close. Plain floats + math in the step: a numpy
+call per substep would cost more than the whole physics.
 """
 
 from __future__ import annotations
@@ -34,9 +36,18 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from exo_pantoe_control.device import AnkleGuideBar, JointDescription, ToeLever
+from exo_pantoe_sim.sea_energy import ZERO_ENERGY, EnergyTerms
 from exo_pantoe_sim.sea_errors import PlantError
 
 TWO_PI = 2.0 * math.pi
+__all__ = [
+    "FREE_LIMB",
+    "ZERO_ENERGY",
+    "EnergyTerms",
+    "JointLoad",
+    "PlantOptions",
+    "SeaPlant",
+]
 
 
 class JointLoad(NamedTuple):
@@ -58,48 +69,6 @@ END_STOP_DAMPING_DEPTH = 2.0e-4  # ball-screw end stops [m]
 STOP_DAMPING_DEPTH = math.radians(0.5)  # joint range-of-motion stops [rad]
 
 
-class EnergyTerms(NamedTuple):
-    """Energy of one joint's actuator over one write [J]. Balance: battery = driver_loss +
-    copper_loss + friction_loss + screw_loss + joint_work + d_spring + d_rotor + d_inductance."""
-
-    battery: float  # drawn from the battery (< 0: regeneration)
-    driver_loss: float
-    copper_loss: float
-    friction_loss: float  # rotor Coulomb + viscous
-    screw_loss: float  # ball-screw friction (efficiency)
-    joint_work: float  # mechanical work the device did on the joint
-    d_spring: float  # change of spring energy
-    d_rotor: float  # change of rotor kinetic energy
-    d_inductance: float  # change of L i^2 / 2
-
-    @property
-    def residual(self) -> float:
-        """battery minus the sum of where it went [J]."""
-        return self.battery - (
-            self.driver_loss
-            + self.copper_loss
-            + self.friction_loss
-            + self.screw_loss
-            + self.joint_work
-            + self.d_spring
-            + self.d_rotor
-            + self.d_inductance
-        )
-
-    @property
-    def magnitude(self) -> float:
-        """Sum of the terms' magnitudes [J] (the scale the residual is judged against)."""
-        return sum(abs(v) for v in self)
-
-    def __add__(self, other: object) -> EnergyTerms:
-        if not isinstance(other, EnergyTerms):
-            return NotImplemented
-        return EnergyTerms(*(a + b for a, b in zip(self, other, strict=True)))
-
-
-ZERO_ENERGY = EnergyTerms(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-
-
 @dataclass(frozen=True)
 class PlantOptions:
     """Joint-side options of one SEA plant."""
@@ -109,7 +78,7 @@ class PlantOptions:
     locked_angle: float = 0.0  # [rad]
     stop_margin: float = math.radians(5.0)  # penalty stops this far past the range of motion
     stop_stiffness: float = 50.0  # [N m/rad]
-    stop_damping: float = 0.5  # [N m s/rad] (only while in a stop)
+    stop_damping: float = 0.5  # [N m s/rad], ramps in over STOP_DAMPING_DEPTH of penetration
     ambient_temperature: float = 298.15  # [K]
     end_stop_stiffness: float = 5.0e4  # ball-screw end bumpers at the nut travel limits [N/m]
     end_stop_damping_ratio: float = 0.3  # of the rotor against the end stop [-]
@@ -222,8 +191,9 @@ class SeaPlant:
         return math.sqrt(w2_max)
 
     def choose_substeps(self, dt: float, load_stiffness: float = 0.0, omega_h: float = 0.5) -> int:
-        """Set `substeps` so that omega_max h <= omega_h (leapfrog is stable below 2; at 0.5
-        its phase error is about 1 %). Returns the count."""
+        """Set `substeps` so that omega_max h <= omega_h (the fixed point contracts by about
+        (omega h / 2)^2 per evaluation; the midpoint rule's phase error at 0.5 is about 1 %).
+        Returns the count."""
         self.substeps = max(1, math.ceil(self.frequency_bound(load_stiffness) * dt / omega_h))
         return self.substeps
 
