@@ -33,9 +33,11 @@ from exo_pantoe_control.safety import (
 MAX_WRITE_DT = 0.05  # longest single backend.write [s]; longer steps are split
 
 # Bits that describe one tick's outcome (shown in the next sample), not a lasting state.
-_TRANSIENT = (
+_TRANSIENT = int(
     Status.LIMIT_CURRENT | Status.LIMIT_THERMAL | Status.LIMIT_ROM | Status.COMMAND_REJECTED
 )
+_FEEDBACK_FROZEN = int(Status.FEEDBACK_FROZEN)
+_NOT_CALIBRATED = int(Status.NOT_CALIBRATED)
 
 
 @dataclass(frozen=True)
@@ -127,14 +129,14 @@ class HalCore:
             motor_angle = desc.motor_angle(counts)
             rate = self._deflection_rate(name, tick, deflection)
             derived = desc.derive(motor_angle, raw.motor_velocity, deflection, rate)
-            status = self.safety.status(name)
+            status = self.safety.status_bits(name)
             outcome = self._outcomes.get(name)
             if outcome is not None:
-                status |= outcome.status & _TRANSIENT
+                status |= int(outcome.status) & _TRANSIENT
             if frozen:
-                status |= Status.FEEDBACK_FROZEN
+                status |= _FEEDBACK_FROZEN
             if not self.calibration.calibrated:
-                status |= Status.NOT_CALIBRATED
+                status |= _NOT_CALIBRATED
             limit = outcome.current_limit if outcome else self.safety.current_limit(name)
             joints[name] = JointSample(
                 joint=name,

@@ -32,6 +32,18 @@ MODE_DISABLED = 0  # = MotorCommand.MODE_DISABLED
 MODE_CURRENT = 1  # = MotorCommand.MODE_CURRENT
 OPEN_CIRCUIT = JointCommand(current=None)
 
+# Plain ints on the per-tick path: IntFlag arithmetic costs microseconds per operation.
+_ENABLED = int(Status.ENABLED)
+_FAULT_WATCHDOG = int(Status.FAULT_WATCHDOG)
+_FAULT_ESTOP = int(Status.FAULT_ESTOP)
+_FAULT_LIMIT = int(Status.FAULT_LIMIT)
+_LIMIT_CURRENT = int(Status.LIMIT_CURRENT)
+_LIMIT_THERMAL = int(Status.LIMIT_THERMAL)
+_LIMIT_ROM = int(Status.LIMIT_ROM)
+_COMMAND_REJECTED = int(Status.COMMAND_REJECTED)
+_DISABLED_BY_CONFIG = int(Status.DISABLED_BY_CONFIG)
+_LATCHED = int(LATCHED_FAULTS)
+
 
 @dataclass(frozen=True)
 class CommandRequest:
@@ -68,7 +80,7 @@ class _JointState:
     watchdog: Watchdog
     expected: bool
     held: CommandRequest | None = None
-    latched: Status = field(default_factory=lambda: Status(0))
+    latched: int = 0  # Status bits
     reasons: dict[Status, str] = field(default_factory=dict)
     last_feedback: JointFeedback | None = None
     last_time: float = math.nan
@@ -129,17 +141,17 @@ class SafetyLayer:
         """Latch `fault` on one joint (None: every joint), e.g. FAULT_LOCKSTEP from the node."""
         for name, js in self._joints.items():
             if joint is None or name == joint:
-                self._latch(js, fault, reason)
+                self._latch(js, int(fault), reason)
 
     @staticmethod
-    def _latch(js: _JointState, fault: Status, reason: str) -> None:
+    def _latch(js: _JointState, fault: int, reason: str) -> None:
         if not js.latched & fault:
-            js.reasons[fault] = reason
-            if fault == Status.FAULT_WATCHDOG:
+            js.reasons[Status(fault)] = reason
+            if fault == _FAULT_WATCHDOG:
                 js.watchdog_trips += 1
-            elif fault == Status.FAULT_LIMIT:
+            elif fault == _FAULT_LIMIT:
                 js.limit_trips += 1
-        js.latched |= fault
+        js.latched |= int(fault)
 
     def causes(self, t: float | None = None) -> list[str]:
         """Why a reset would be refused now (empty: it would succeed)."""
@@ -149,11 +161,11 @@ class SafetyLayer:
             out.append(estop)
         for name, js in self._joints.items():
             now = js.last_time if t is None else t
-            if js.latched & Status.FAULT_LIMIT and js.last_feedback is not None:
+            if js.latched & _FAULT_LIMIT and js.last_feedback is not None:
                 why = _limit_violation(js.limits, js.last_feedback)
                 if why:
                     out.append(f"{name}: {why}")
-            if js.latched & Status.FAULT_WATCHDOG and self.enabled and js.expected:
+            if js.latched & _FAULT_WATCHDOG and self.enabled and js.expected:
                 age = js.watchdog.age(now)
                 if age > js.watchdog.timeout:
                     out.append(
@@ -169,7 +181,7 @@ class SafetyLayer:
             raise ResetRefusedError("reset refused: " + "; ".join(causes))
         self.estop.reset()
         for js in self._joints.values():
-            js.latched = Status(0)
+            js.latched = 0
             js.reasons.clear()
             js.held = None
 
@@ -185,14 +197,18 @@ class SafetyLayer:
 
     # ---- status and counters ----------------------------------------------------------------
     def status(self, joint: str) -> Status:
+        return Status(self.status_bits(joint))
+
+    def status_bits(self, joint: str) -> int:
+        """`status()` as a plain int (the per-tick path)."""
         js = self._joints[joint]
         bits = js.latched
         if self.estop.latched:
-            bits |= Status.FAULT_ESTOP
+            bits |= _FAULT_ESTOP
         if not js.expected:
-            bits |= Status.DISABLED_BY_CONFIG
-        elif self.enabled and not bits & LATCHED_FAULTS:
-            bits |= Status.ENABLED
+            bits |= _DISABLED_BY_CONFIG
+        elif self.enabled and not bits & _LATCHED:
+            bits |= _ENABLED
         return bits
 
     def counters(self, joint: str) -> dict[str, int]:
@@ -232,7 +248,7 @@ class SafetyLayer:
         tick (for the thermal model)."""
         js = self._joints[joint]
         lim = js.limits
-        transient = Status(0)
+        transient = 0
         js.last_feedback = feedback
         js.last_time = t
 
@@ -243,7 +259,7 @@ class SafetyLayer:
             else:
                 js.rejected += 1
                 js.held = None
-                transient |= Status.COMMAND_REJECTED
+                transient |= _COMMAND_REJECTED
 
         # The winding heats on what flows, whatever the HAL commands (the backend's own estimate,
         # when it has one, is honoured too: the hotter of the two sets the derating).
@@ -256,39 +272,39 @@ class SafetyLayer:
         if self.enabled and js.expected:
             why = _limit_violation(lim, feedback)
             if why:
-                self._latch(js, Status.FAULT_LIMIT, why)
+                self._latch(js, _FAULT_LIMIT, why)
             if js.watchdog.expired(t):
                 age = js.watchdog.age(t)
                 self._latch(
                     js,
-                    Status.FAULT_WATCHDOG,
+                    _FAULT_WATCHDOG,
                     f"no command answering a sample younger than {js.watchdog.timeout:g} s "
                     f"(newest is {age:.4g} s old)",
                 )
 
-        status = self.status(joint) | transient
+        status = self.status_bits(joint) | transient
 
-        def out(command: JointCommand, extra: Status | None = None) -> SafetyOutcome:
-            return SafetyOutcome(command, status | (extra or Status(0)), current_limit)
+        def out(command: JointCommand, extra: int = 0) -> SafetyOutcome:
+            return SafetyOutcome(command, Status(status | extra), current_limit)
 
-        if not (status & Status.ENABLED) or transient & Status.COMMAND_REJECTED:
+        if not (status & _ENABLED) or transient & _COMMAND_REJECTED:
             return out(OPEN_CIRCUIT)
         held = js.held
         if held is None or held.mode == MODE_DISABLED:
             return out(OPEN_CIRCUIT)
 
         current = held.current
-        extra = Status(0)
+        extra = 0
         if abs(current) > current_limit:
             current = math.copysign(current_limit, current)
             js.current_clips += 1
-            extra |= Status.LIMIT_CURRENT
+            extra |= _LIMIT_CURRENT
             if current_limit < lim.peak_current:
-                extra |= Status.LIMIT_THERMAL
+                extra |= _LIMIT_THERMAL
         if _drives_past_rom(lim, feedback, current):
             current = 0.0
             js.rom_cuts += 1
-            extra |= Status.LIMIT_ROM
+            extra |= _LIMIT_ROM
         return out(JointCommand(current=current), extra)
 
 
