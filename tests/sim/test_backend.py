@@ -195,3 +195,23 @@ def test_sign_chain_from_current_to_joint_motion(name: str) -> None:
     assert d.moment_arm < 0.0
     assert d.joint_torque < 0.0
     assert plant.joint_angle < start
+
+
+def test_bus_readings_carry_the_battery_energy() -> None:
+    """What the analysis integrates from a bag (bus voltage x bus current x dt) is the plant's
+    battery term, driver loss included; winding voltage never exceeds what the bus allows."""
+    b = SimBackend()
+    b.configure({"seed": 9})
+    from_readings = {"ankle": 0.0, "toe": 0.0}
+    from_plant = {"ankle": 0.0, "toe": 0.0}
+    for n in range(600):
+        b.write({"ankle": JointCommand(-4.0 * math.sin(0.01 * n)), "toe": JointCommand(0.8)}, DT)
+        fb = b.read()
+        for name in from_readings:
+            r = fb.joints[name]
+            from_readings[name] += r.bus_voltage * r.bus_current * DT
+            from_plant[name] += b.plant(name).last_energy.battery
+            assert abs(r.motor_voltage) <= r.bus_voltage
+    for name, energy in from_readings.items():
+        assert energy == pytest.approx(from_plant[name], rel=1e-9)
+        assert from_plant[name] > 0.0
