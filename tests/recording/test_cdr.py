@@ -80,3 +80,30 @@ def test_any_frame_id_length(tmp_path_factory, frames: list[str], values: list[f
         np.testing.assert_equal(s_arr["current_limit"][i], s.current_limit)
         assert (g_arr["phase"][i], g_arr["stride_count"][i]) == (g.phase, i)
         np.testing.assert_equal(g_arr["cycle_percent"][i], g.cycle_percent)
+
+
+def test_unaligned_layout_matches_rosbags(tmp_path: Path) -> None:
+    """sensor_msgs/Range starts with a uint8: its field offsets depend on frame_id's length."""
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Range
+
+    name = "sensor_msgs/msg/Range"
+    ts = get_typestore(Stores.EMPTY)
+    ts.register(get_types_from_msg(message_definition(name), name))
+    sent = []
+    with BagWriter(tmp_path / "r", {"/r": name}, compression="none") as w:
+        for i in range(40):
+            m = Range(radiation_type=i % 2, field_of_view=0.1 * i, min_range=-1.0 * i, range=2.5 + i)
+            m.header.frame_id = "x" * (i % 11)
+            m.header.stamp.sec = i
+            data = serialize_message(m)
+            w.write("/r", data, i)
+            sent.append(ts.deserialize_cdr(data, name))
+    with Bag(tmp_path / "r") as bag:
+        layout = layout_of(bag.definition("/r"), name)
+        assert not layout.aligned8
+        arr = decode(bag.raw("/r"), layout)
+    for i, msg in enumerate(sent):
+        assert arr["stamp_ns"][i] == i * 1_000_000_000
+        for field in layout.names:
+            assert arr[field][i] == getattr(msg, field), field

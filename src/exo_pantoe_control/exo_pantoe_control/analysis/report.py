@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from exo_pantoe_control.gait_phase.events import Phase
-from exo_pantoe_control.recording import Bag, decode, layout_of
+from exo_pantoe_control.recording import Bag, layout_of
+from exo_pantoe_control.recording.cdr import decode_topics
 
 from . import strides as st
 from .energy import METRICS, PEAKS, JointSeries, interval_metrics, sample_peaks
@@ -88,15 +89,23 @@ def _constants(joint: str, provenance: Mapping[str, Any]) -> tuple[float, float,
 
 
 def _series(arr: np.ndarray) -> JointSeries:
+    """Contiguous columns (read once from the wide records), in stamp order."""
+    stamp = arr["stamp_ns"]
+    order = None if np.all(stamp[1:] >= stamp[:-1]) else np.argsort(stamp, kind="stable")
+
+    def col(name: str) -> np.ndarray:
+        c = np.ascontiguousarray(arr[name], dtype=np.float64)
+        return c if order is None else c[order]
+
     return JointSeries(
-        t=arr["stamp_ns"] * 1e-9,
-        bus_voltage=arr["bus_voltage"],
-        bus_current=arr["bus_current"],
-        motor_voltage=arr["motor_voltage"],
-        motor_current=arr["motor_current"],
-        motor_velocity=arr["motor_velocity"],
-        joint_velocity=arr["joint_velocity"],
-        joint_torque=arr["joint_torque"],
+        t=col("stamp_ns") * 1e-9,
+        bus_voltage=col("bus_voltage"),
+        bus_current=col("bus_current"),
+        motor_voltage=col("motor_voltage"),
+        motor_current=col("motor_current"),
+        motor_velocity=col("motor_velocity"),
+        joint_velocity=col("joint_velocity"),
+        joint_torque=col("joint_torque"),
     )
 
 
@@ -129,11 +138,16 @@ def per_stride(
             n, N_PHASES
         )
     peaks = sample_peaks(series)
+    # runs of equal (stride, phase) in time order: max per run, then per key (few runs)
+    run = np.flatnonzero(np.diff(key)) + 1
+    run_start = np.concatenate(([0], run))
     for name in PEAKS:
         v = peaks[name][: b[-1] + 1]
         out[name] = np.maximum.reduceat(v, b[:-1] + 1)
         ph = np.full(n * N_PHASES, np.nan)
-        np.fmax.at(ph, key, peaks[name][1:][inside])
+        vals = peaks[name][1:][inside]
+        if vals.size:
+            np.fmax.at(ph, key[run_start], np.maximum.reduceat(vals, run_start))
         phases[name] = ph.reshape(n, N_PHASES)
     return b, out, phases
 
@@ -152,7 +166,10 @@ def analyse(path: str | Path, truth: bool = False) -> BagEnergy:
         if not src:
             hint = "record the simulator's /exo/sim/ground_truth" if truth else "try --truth"
             raise AnalysisError(f"{bag.path}: no {want} topic to find heel strikes ({hint})")
-        ev = decode(bag.raw(src[0]), layout_of(bag.definition(src[0]), want))
+        layouts = {src[0]: layout_of(bag.definition(src[0]), want)}
+        layouts.update({t: layout_of(bag.definition(t), SEA_STATE) for t in seas})
+        decoded = decode_topics(bag, layouts)  # one pass, each chunk decompressed once
+        ev = decoded[src[0]]
         messages = int(ev.size)
         ev_t = ev["stamp_ns"] * 1e-9
         if truth:
@@ -161,9 +178,8 @@ def analyse(path: str | Path, truth: bool = False) -> BagEnergy:
             strikes = st.heel_strikes_from_phase(ev_t, ev["last_event"], ev["last_event_time"])
         joints: dict[str, JointEnergy] = {}
         for topic in seas:
-            arr = decode(bag.raw(topic), layout_of(bag.definition(topic), SEA_STATE))
+            arr = decoded.pop(topic)
             messages += int(arr.size)
-            arr = arr[np.argsort(arr["stamp_ns"], kind="stable")]
             joint = _joint_of(topic)
             r, kt, csrc = _constants(joint, bag.provenance)
             series = _series(arr)

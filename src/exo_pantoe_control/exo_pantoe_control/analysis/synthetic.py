@@ -64,7 +64,7 @@ def gait_bag(
     signals: Mapping[str, Mapping[str, Signal | float]] | None = None,
     scenario: str = "synthetic",
     truth: bool = True,
-    compression: str = "zstd",
+    compression: str = "lz4",
     chunk_size: int = 1024 * 1024,
 ) -> None:
     """A bag of `duration` s: heel strikes every `stride_time` s from t = 0; per joint, SeaState

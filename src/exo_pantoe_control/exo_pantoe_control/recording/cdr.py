@@ -5,9 +5,10 @@ end, e.g. GaitPhase.reason, which is skipped), the only variable part before the
 is `header.frame_id`. Per message we read its length, find where the fixed fields start, and
 copy the fixed block of every message into one (n, size) array with a row gather, then view it
 as a numpy structured dtype. CDR aligns each primitive to its size, relative to the end of the
-4-byte encapsulation header, so the field offsets depend on (start - 4) mod 8: messages are
-grouped by that residue and each group gets its own layout. Little-endian CDR only (what every
-ROS 2 middleware on x86/ARM writes); big-endian payloads are refused by name. Pure.
+4-byte encapsulation header. When the first fixed field is 8 bytes wide (every exo_pantoe
+message: `uint64 seq`), the block starts 8-aligned and has one layout for all messages; other
+types are grouped by the residue (start - 4) mod 8, each group with its own layout.
+Little-endian CDR only (what ROS 2 middlewares on x86/ARM write); others are refused. Pure.
 """
 
 from __future__ import annotations
@@ -16,10 +17,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.lib.stride_tricks import as_strided
 
 from .errors import CorruptBagError, SchemaError
-from .reader import RawBlock
+from .reader import Bag, RawBlock, rows
 from .schema import first_fields
 
 PRIMITIVE_DTYPES: dict[str, str] = {
@@ -37,6 +37,7 @@ PRIMITIVE_DTYPES: dict[str, str] = {
     "uint64": "<u8",
     "float64": "<f8",
 }
+HEAD = 16  # stamp_ns and log_time in front of the fields, in every decoded row
 
 
 @dataclass(frozen=True)
@@ -57,10 +58,18 @@ class Layout:
             pos += size
         return offs, pos - residue
 
-    def packed(self) -> np.dtype:
+    @property
+    def aligned8(self) -> bool:
+        return bool(self.formats) and np.dtype(self.formats[0]).itemsize == 8
+
+    def row_dtype(self, offsets: list[int], size: int) -> np.dtype:
         return np.dtype(
-            [("stamp_ns", "<i8"), ("log_time", "<i8")]
-            + [(n, f) for n, f in zip(self.names, self.formats, strict=True)]
+            {
+                "names": ["stamp_ns", "log_time", *self.names],
+                "formats": ["<i8", "<i8", *self.formats],
+                "offsets": [0, 8, *(HEAD + o for o in offsets)],
+                "itemsize": HEAD + size,
+            }
         )
 
 
@@ -79,54 +88,81 @@ def layout_of(definition: str, type_name: str = "") -> Layout:
     return Layout(tuple(names), tuple(formats))
 
 
-def _rows(buf: np.ndarray, starts: np.ndarray, width: int) -> np.ndarray:
-    """buf[s : s + width] for every s, as one (n, width) array (a row gather, not per byte)."""
-    if width == 0:
-        return np.zeros((starts.size, 0), dtype=np.uint8)
-    windows = as_strided(buf, shape=(buf.size - width + 1, width), strides=(1, 1), writeable=False)
-    return windows[starts]
-
-
-def decode_block(block: RawBlock, layout: Layout) -> np.ndarray:
-    buf, starts, lengths = block.buf, block.starts, block.lengths
-    out = np.empty(starts.size, dtype=layout.packed())
-    if starts.size == 0:
-        return out
-    if np.any(lengths < 16):
+def _header(block: RawBlock) -> tuple[np.ndarray, np.ndarray]:
+    """(stamp ns, offset of the first byte after frame_id from each payload start)."""
+    if np.any(block.lengths < 16):
         raise CorruptBagError("a message is shorter than a CDR Header")
-    head = _rows(buf, starts, 16)
+    head = rows(block.buf, block.starts, 16)
     if np.any(head[:, 1] != 1) or np.any(head[:, 0] != 0):
         raise CorruptBagError("a message is not little-endian plain CDR (encapsulation 00 01)")
-    sec = np.ascontiguousarray(head[:, 4:8]).view("<i4").ravel().astype(np.int64)
-    nsec = np.ascontiguousarray(head[:, 8:12]).view("<u4").ravel().astype(np.int64)
-    frame_len = np.ascontiguousarray(head[:, 12:16]).view("<u4").ravel().astype(np.int64)
-    out["stamp_ns"] = sec * 1_000_000_000 + nsec
-    out["log_time"] = block.log_times
-    after = 16 + frame_len  # first byte after frame_id, from the payload start
-    residue = (after - 4) % 8
-    for r in np.unique(residue):
-        sel = np.nonzero(residue == r)[0]
-        offs, size = layout.offsets(int(r))
-        if np.any(lengths[sel] < after[sel] + size):
-            raise CorruptBagError("a message is shorter than its type's fixed fields")
-        dt = np.dtype(
-            {
-                "names": list(layout.names),
-                "formats": list(layout.formats),
-                "offsets": offs,
-                "itemsize": max(size, 1),
-            }
-        )
-        rows = _rows(buf, starts[sel] + after[sel], size)
-        rec = np.ascontiguousarray(rows).view(dt).reshape(-1)
-        for name in layout.names:
-            out[name][sel] = rec[name]
+    words = np.ascontiguousarray(head[:, 4:16]).view("<u4")
+    sec = words[:, 0].view("<i4").astype(np.int64)
+    stamp = sec * 1_000_000_000 + words[:, 1].astype(np.int64)
+    return stamp, 16 + words[:, 2].astype(np.int64)
+
+
+def _decode_residue(
+    block: RawBlock, layout: Layout, sel: np.ndarray, start: np.ndarray, residue: int,
+    out: np.ndarray | None = None,
+) -> np.ndarray:
+    offs, size = layout.offsets(residue)
+    if np.any(block.lengths[sel] < start + size):
+        raise CorruptBagError("a message is shorter than its type's fixed fields")
+    dt = layout.row_dtype(offs, size)
+    if out is None:
+        out = np.empty(sel.size, dtype=dt)
+    rows(block.buf, block.starts[sel] + start, size, out.view(np.uint8).reshape(-1, dt.itemsize)[:, HEAD:])
     return out
+
+
+def decode_block(block: RawBlock, layout: Layout, out: np.ndarray | None = None) -> np.ndarray:
+    """One block's messages; written into `out` (a slice of the result) when given."""
+    stamp, after = _header(block)
+    if layout.aligned8 or not layout.names:
+        start = after + (-(after - 4)) % 8 if layout.names else after
+        rec = _decode_residue(block, layout, np.arange(after.size), start, 0, out)
+    else:
+        residue = (after - 4) % 8
+        rec = np.empty(after.size, dtype=layout.row_dtype(*layout.offsets(0))) if out is None else out
+        for r in np.unique(residue):
+            sel = np.nonzero(residue == r)[0]
+            part = _decode_residue(block, layout, sel, after[sel], int(r))
+            for name in layout.names:
+                rec[name][sel] = part[name]
+    rec["stamp_ns"] = stamp
+    rec["log_time"] = block.log_times
+    return rec
 
 
 def decode(blocks: Sequence[RawBlock], layout: Layout) -> np.ndarray:
     """All messages of a topic as one structured array (fields: stamp_ns, log_time, ...)."""
-    parts = [decode_block(b, layout) for b in blocks]
-    if not parts:
-        return np.empty(0, dtype=layout.packed())
-    return np.concatenate(parts)
+    total = int(sum(b.starts.size for b in blocks))
+    out = np.empty(total, dtype=layout.row_dtype(*layout.offsets(0)))
+    pos = 0
+    for b in blocks:
+        n = int(b.starts.size)
+        if n:
+            decode_block(b, layout, out[pos : pos + n])
+            pos += n
+    return out
+
+
+def decode_topics(bag: Bag, layouts: dict[str, Layout]) -> dict[str, np.ndarray]:
+    """Several topics in one pass over the chunks: each chunk is decompressed once and decoded
+    while it is hot in the cache, into arrays sized from the message indexes up front."""
+    topics = list(layouts)
+    counts = bag.index_counts(topics)
+    if counts is None:  # no indexes to size the output from: decode per block, then join
+        raw = bag.raw_topics(topics)
+        return {t: decode(raw[t], layouts[t]) for t in topics}
+    out = {t: np.empty(counts[t], dtype=layouts[t].row_dtype(*layouts[t].offsets(0))) for t in topics}
+    pos = dict.fromkeys(topics, 0)
+    for blocks in bag.iter_blocks(topics):
+        for topic, block in blocks.items():
+            n = int(block.starts.size)
+            decode_block(block, layouts[topic], out[topic][pos[topic] : pos[topic] + n])
+            pos[topic] += n
+    bad = [t for t in topics if pos[t] != counts[t]]
+    if bad:
+        raise CorruptBagError(f"{bad[0]}: the message index lists {counts[bad[0]]} messages, found {pos[bad[0]]}")
+    return out

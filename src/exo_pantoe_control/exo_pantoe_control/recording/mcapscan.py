@@ -188,6 +188,12 @@ def index_offsets(buf: bytes | mmap.mmap, off: int) -> np.ndarray:
     return np.sort(pairs[:, 1].astype(np.int64))
 
 
+def index_count(buf: bytes | mmap.mmap, off: int) -> int:
+    """Number of messages listed by the MessageIndex record at `off`."""
+    (n,) = _U32.unpack_from(buf, off + 11)
+    return n // 16
+
+
 def open_map(path: Path) -> mmap.mmap:
     if not path.is_file():
         raise NotABagError(f"{path}: no such MCAP file")

@@ -29,7 +29,7 @@ SPECS: tuple[ParamSpec, ...] = (
         read_only=True,
     ),
     ParamSpec(
-        "compression", "zstd", "MCAP chunk compression", choices=("none", "zstd", "lz4"),
+        "compression", "lz4", "MCAP chunk compression (lz4: cheapest to write and to read back)", choices=("none", "zstd", "lz4"),
         read_only=True,
     ),
     ParamSpec(

@@ -14,6 +14,7 @@ from types import TracebackType
 from typing import Any
 
 import numpy as np
+from numpy.lib.stride_tricks import as_strided
 
 from . import mcapscan as ms
 from . import metadata as md
@@ -30,9 +31,41 @@ class RawBlock:
     log_times: np.ndarray  # int64 ns
 
 
-def _gather_u64(arr: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    idx = offsets[:, None] + np.arange(8)
-    return np.ascontiguousarray(arr[idx]).view("<u8").reshape(-1)
+def _windows(buf: np.ndarray, width: int) -> np.ndarray:
+    return as_strided(buf, shape=(buf.size - width + 1, width), strides=(1, 1), writeable=False)
+
+
+def rows(
+    buf: np.ndarray, starts: np.ndarray, width: int, out: np.ndarray | None = None
+) -> np.ndarray:
+    """buf[s : s + width] for every s, as an (n, width) uint8 array (into `out` if given).
+
+    Messages of one topic usually follow each other at a constant distance inside a chunk
+    (the same topics, the same sizes, tick after tick): each such run is copied as one 2-D
+    strided block. Irregular stretches fall back to a gather of overlapping windows."""
+    n = int(starts.size)
+    if out is None:
+        out = np.empty((n, width), dtype=np.uint8)
+    if width == 0 or n == 0:
+        return out
+    if n == 1:
+        out[0] = buf[int(starts[0]) : int(starts[0]) + width]
+        return out
+    step = np.diff(starts)
+    cut = np.flatnonzero(step[1:] != step[:-1]) + 1  # where the distance changes
+    if cut.size > n // 16:  # irregular: one gather of every window
+        out[:] = _windows(buf, width)[starts]
+        return out
+    lo = 0
+    for hi in [*cut.tolist(), n - 1]:
+        # messages lo..hi are equally spaced (hi is included; the next run starts at hi)
+        s0, d, m = int(starts[lo]), int(step[lo]), hi - lo + 1
+        if d > 0:
+            out[lo : hi + 1] = as_strided(buf[s0:], shape=(m, width), strides=(d, 1))
+        else:
+            out[lo : hi + 1] = _windows(buf, width)[starts[lo : hi + 1]]
+        lo = hi
+    return out
 
 
 class Bag:
@@ -96,25 +129,53 @@ class Bag:
     # -- messages -------------------------------------------------------------------------
     def raw(self, topic: str) -> list[RawBlock]:
         """Every message of `topic`, per chunk, in file order (empty list if absent)."""
-        channel = self._by_topic.get(topic)
-        if channel is None:
-            return []
-        blocks: list[RawBlock] = []
+        return self.raw_topics([topic])[topic]
+
+    def raw_topics(self, topics: list[str]) -> dict[str, list[RawBlock]]:
+        """Like `raw` for several topics, decompressing each chunk once."""
+        out: dict[str, list[RawBlock]] = {t: [] for t in topics}
+        for blocks in self.iter_blocks(topics):
+            for topic, block in blocks.items():
+                out[topic].append(block)
+        return out
+
+    def iter_blocks(self, topics: list[str]) -> Iterator[dict[str, RawBlock]]:
+        """Per chunk, in file order, the messages of each of `topics` found in it."""
+        ids = {self._by_topic[t].id: t for t in topics if t in self._by_topic}
         for ref in self.contents.chunks:
-            if ref.message_index_offsets and channel.id not in ref.message_index_offsets:
+            wanted = [c for c in ids if c in ref.message_index_offsets]
+            if ref.message_index_offsets and not wanted:
                 continue
             data = ms.read_chunk(self._map, ref.offset)
             arr = np.frombuffer(data, dtype=np.uint8)
-            if ref.message_index_offsets:
-                offs = ms.index_offsets(self._map, ref.message_index_offsets[channel.id])
-            else:  # a writer that wrote no message index: walk the chunk's records
-                offs = np.asarray(ms.message_offsets(data).get(channel.id, []), dtype=np.int64)
-            if offs.size == 0:
-                continue
-            lengths = _gather_u64(arr, offs + 1).astype(np.int64) - 22
-            logs = _gather_u64(arr, offs + 15).astype(np.int64)
-            blocks.append(RawBlock(arr, offs + ms.MESSAGE_HEADER, lengths, logs))
-        return blocks
+            walked = None if ref.message_index_offsets else ms.message_offsets(data)
+            found: dict[str, RawBlock] = {}
+            for cid in wanted if walked is None else ids:
+                if walked is None:
+                    offs = ms.index_offsets(self._map, ref.message_index_offsets[cid])
+                else:  # a writer that wrote no message index: walk the chunk's records
+                    offs = np.asarray(walked.get(cid, []), dtype=np.int64)
+                if offs.size == 0:
+                    continue
+                # record length (at opcode + 1) and log time (at + 15) in one gather
+                head = rows(arr, offs + 1, 22)
+                lengths = np.ascontiguousarray(head[:, :8]).view("<u8").ravel().astype(np.int64)
+                logs = np.ascontiguousarray(head[:, 14:22]).view("<u8").ravel().astype(np.int64)
+                found[ids[cid]] = RawBlock(arr, offs + ms.MESSAGE_HEADER, lengths - 22, logs)
+            yield found
+
+    def index_counts(self, topics: list[str]) -> dict[str, int] | None:
+        """Messages per topic from the MessageIndex records alone (None if a chunk has none)."""
+        counts = dict.fromkeys(topics, 0)
+        ids = {self._by_topic[t].id: t for t in topics if t in self._by_topic}
+        for ref in self.contents.chunks:
+            if not ref.message_index_offsets:
+                return None
+            for cid, topic in ids.items():
+                off = ref.message_index_offsets.get(cid)
+                if off is not None:
+                    counts[topic] += ms.index_count(self._map, off)
+        return counts
 
     def messages(self) -> Iterator[tuple[str, int, bytes]]:
         """(topic, log time ns, CDR bytes) of every message, file order (one object each)."""

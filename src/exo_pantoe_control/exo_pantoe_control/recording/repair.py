@@ -82,7 +82,7 @@ def repair(path: str | Path, keep_backup: bool = True) -> RepairResult:
         if not complete:
             tmp = mcap_path.with_name(mcap_path.name + ".repairing")
             stream = _UnbufferedFile(tmp)
-            writer = Writer(stream, compression=CompressionType.ZSTD)
+            writer = Writer(stream, compression=CompressionType.LZ4)
             writer.start(profile="ros2", library="exo_pantoe_control.recording.repair")
             for name, data in contents.metadata.items():
                 writer.add_metadata(name, data)

@@ -78,7 +78,7 @@ class BagWriter:
         topics: Mapping[str, str] | None = None,
         metadata: Mapping[str, Any] | None = None,
         *,
-        compression: str = "zstd",
+        compression: str = "lz4",
         chunk_size: int = 1024 * 1024,
         definitions: Callable[[str], str] = message_definition,
     ) -> None:
