@@ -202,3 +202,34 @@ def test_toe_hold_servo_resists_nut_motion() -> None:
     )
     assert s.mode == ToeMode.HOLD
     assert s.p_term > 0.0  # the nut was pulled back (- motor angle): drive it forward
+
+
+def test_out_of_range_phase_value_is_transparent() -> None:
+    c = make("ankle", blend_time=0.0)
+    _, s = c.update(sample(0, -0.15), PhaseInfo(0, 42))
+    assert s.transparent and s.desired_torque == 0.0
+
+
+def test_nan_reading_answers_disabled_and_recovers() -> None:
+    c = make("ankle", blend_time=0.0)
+    current, s = c.update(sample(0, math.nan), PhaseInfo(0, int(Phase.MID_STANCE)))
+    assert current is None and s.commanded_current == 0.0
+    current, s = c.update(sample(1, -0.15), PhaseInfo(1, int(Phase.MID_STANCE)))
+    assert current is not None and s.desired_torque > 0.0
+
+
+def test_rom_guard_cuts_current_driving_past_an_end() -> None:
+    c = make("ankle", blend_time=0.0, assistance=1.0, **{"push_off.equilibrium_angle": 1.0})
+    lo, _ = c.rom
+    assert math.isinf(lo)  # make() builds without the device ROM
+    guarded = SeaImpedanceController(c.params, c.transmission, rom=(-0.27, 0.45))
+    # Past the dorsiflexion end the law asks for plantarflexion (away from the end): allowed.
+    current, _ = guarded.update(sample(0, -0.30), PhaseInfo(0, int(Phase.MID_STANCE)))
+    assert current is not None and current != 0.0
+    # Past the plantarflexion end with the equilibrium further out: the law asks for more
+    # plantarflexion, the guard cuts the current.
+    current, s = guarded.update(sample(1, 0.46), PhaseInfo(1, int(Phase.PUSH_OFF)))
+    assert s.desired_torque > 0.0
+    assert current == 0.0
+    unguarded, _ = c.update(sample(1, 0.46), PhaseInfo(1, int(Phase.PUSH_OFF)))
+    assert unguarded is not None and unguarded != 0.0

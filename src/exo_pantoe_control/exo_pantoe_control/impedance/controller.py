@@ -44,6 +44,8 @@ def transmission_for(joint: JointDescription) -> Transmission:
     )
 
 
+_PHASE_VALUES = frozenset(int(p) for p in Phase)
+
 # Below this |moment arm| [m] no spring force can make a torque: ask for none.
 MIN_MOMENT_ARM = 1e-4
 
@@ -197,7 +199,9 @@ class SeaImpedanceController:
             dt = time - self._prev_time
         self._prev_time = time
 
-        phase = Phase.UNKNOWN if phase_info is None else Phase(phase_info.phase)
+        phase = Phase.UNKNOWN
+        if phase_info is not None and phase_info.phase in _PHASE_VALUES:
+            phase = Phase(phase_info.phase)  # an out-of-range value counts as UNKNOWN
         stale = phase_info is not None and sample.tick - phase_info.tick > self._stale_ticks
         transparent = phase == Phase.UNKNOWN or stale
         active_phase = Phase.UNKNOWN if transparent else phase
@@ -256,19 +260,20 @@ class SeaImpedanceController:
 
         arm = sample.moment_arm
         desired_force = desired / arm if abs(arm) >= MIN_MOMENT_ARM else 0.0
-        terms = self._loop.update(
-            desired_force, sample.spring_force, sample.motor_velocity, dt, sample.current_limit
-        )
-        current = terms.current
-        saturated = terms.saturated
-        ff = terms.feedforward_current
-        if hold_current is not None:
-            self._loop.reset()
-            limit = min(
-                self._loop.gains.current_limit, sample.current_limit, self._hold.current_limit
+        hal_limit = sample.current_limit if math.isfinite(sample.current_limit) else math.inf
+        if hold_current is None:
+            terms = self._loop.update(
+                desired_force, sample.spring_force, sample.motor_velocity, dt, hal_limit
             )
+            current, saturated, ff = terms.current, terms.saturated, terms.feedforward_current
+            p_term, i_term, d_term = terms.p_term, terms.i_term, terms.d_term
+        else:
+            # Holding the nut: the servo plus the current that holds the measured spring force.
+            self._loop.reset()
+            limit = min(self._loop.gains.current_limit, hal_limit, self._hold.current_limit)
             ff = self._loop.feedforward(sample.spring_force, sample.motor_velocity)
             current, saturated = clamp(ff + hold_current, -limit, limit)
+            p_term, i_term, d_term = hold_p, 0.0, hold_d
         # Range of motion: no current whose torque drives further past an end (as the HAL).
         sense = current * arm
         if (sample.joint_angle >= self.rom[1] and sense > 0.0) or (
@@ -295,9 +300,9 @@ class SeaImpedanceController:
             desired_spring_force=desired_force,
             measured_spring_force=sample.spring_force,
             force_error=desired_force - sample.spring_force,
-            p_term=hold_p if hold_current is not None else terms.p_term,
-            i_term=0.0 if hold_current is not None else terms.i_term,
-            d_term=hold_d if hold_current is not None else terms.d_term,
+            p_term=p_term,
+            i_term=i_term,
+            d_term=d_term,
             feedforward_current=ff,
             commanded_current=current,
             saturated=saturated,
