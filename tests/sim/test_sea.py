@@ -3,6 +3,7 @@ voltage limit, thermal steady state, substep independence."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -18,13 +19,9 @@ DT = 1e-3
 
 def _ideal(joint: JointDescription) -> JointDescription:
     """No friction, lossless screw: statics then follow from virtual work alone."""
-    motor = joint.motor.__class__(
-        **{
-            **{f: getattr(joint.motor, f) for f in joint.motor.__dataclass_fields__},
-            "friction_torque": 0.0,
-            "viscous_friction": 2e-4,  # damping so the rotor settles
-        }
-    )
+    motor = dataclasses.replace(
+        joint.motor, friction_torque=0.0, viscous_friction=2e-4
+    )  # a little damping so the rotor settles
     return joint.replace(motor=motor, screw_efficiency_forward=1.0, screw_efficiency_backward=1.0)
 
 
@@ -145,12 +142,8 @@ def test_no_load_speed_is_set_by_the_voltage_limit() -> None:
 
 def test_winding_temperature_steady_state() -> None:
     base = DEVICE.ankle
-    motor = base.motor.__class__(
-        **{
-            **{f: getattr(base.motor, f) for f in base.motor.__dataclass_fields__},
-            "thermal_time_constant": 0.4,  # short, so the test reaches steady state quickly
-        }
-    )
+    # a short thermal time constant, so the test reaches steady state quickly
+    motor = dataclasses.replace(base.motor, thermal_time_constant=0.4)
     joint = base.replace(motor=motor)
     plant = SeaPlant(joint, PlantOptions(limb_inertia=0.015, locked=True))
     plant.reset(0.0)
