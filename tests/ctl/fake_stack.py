@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import gc
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -38,6 +39,7 @@ class FakeNode(LifecycleNode):
         self.estops: list[bool] = []
         self.triggers: list[str] = []
         self.refuse_reset = False
+        self.calibrate_delay = 0.0  # [s] a slow calibration, to exercise --timeout
         if name == topics.HARDWARE_NODE:
             for service in ("reset_fault", "calibrate", "estop"):
                 self.create_service(Trigger, f"~/{service}", self._trigger(service))
@@ -46,6 +48,8 @@ class FakeNode(LifecycleNode):
     def _trigger(self, service: str) -> Any:
         def callback(_req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
             self.triggers.append(service)
+            if service == "calibrate" and self.calibrate_delay > 0:
+                time.sleep(self.calibrate_delay)
             if service == "reset_fault" and self.refuse_reset:
                 resp.success = False
                 resp.message = "e-stop still engaged on /exo/estop"

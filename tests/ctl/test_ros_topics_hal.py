@@ -94,6 +94,18 @@ def test_hal_trigger_services(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> N
         )
 
 
+def test_service_that_does_not_answer_in_time(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
+    with fake_stack("hardware_node") as stack:
+        assert ctl("reset-fault") == 0  # discovered, answering
+        stack.nodes["hardware_node"].calibrate_delay = 1.5
+        assert ctl("--timeout", "0.3", "calibrate") == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith(
+            "exo-pantoe-ctl: service /hardware_node/calibrate did not answer within 0.3 s"
+        )
+        assert "raise --timeout" in err
+
+
 def test_hal_missing_on_another_domain(capsys: pytest.CaptureFixture[str]) -> None:
     with fake_stack("hardware_node"):
         # The HAL runs on this run's domain; --domain-id points the CLI elsewhere.
@@ -139,3 +151,30 @@ def test_ctrl_c_during_echo_exits_0_quietly() -> None:
         assert proc.returncode == 0
         assert "Traceback" not in err
         assert err == ""
+
+
+def test_estop_hold_keeps_the_latched_value_for_late_joiners(
+    ctl: Ctl, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with fake_stack("hardware_node") as stack:
+        proc = subprocess.Popen(
+            ["exo-pantoe-ctl", "estop", "--topic", "--hold"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        try:
+            assert proc.stdout is not None
+            assert "published True (e-stop) to 1 subscriber(s)" in proc.stdout.readline()
+            assert proc.stdout.readline().startswith("holding /exo/estop latched")
+            # A subscriber that starts now still gets the e-stop.
+            assert ctl("topic", "echo", "/exo/estop", "--count", "1") == 0
+            assert capsys.readouterr().out == "data: true\n---\n"
+            proc.send_signal(signal.SIGINT)
+            _, err = proc.communicate(timeout=10)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert proc.returncode == 0
+        assert err == ""
+        assert stack.nodes["hardware_node"].estops[0] is True
