@@ -355,7 +355,9 @@ def test_calibrate_service_zeroes_and_stores(make: Callable[..., Harness], tmp_p
 
 
 def test_realtime_walk_publishes_and_stops(make: Callable[..., Harness]) -> None:
-    h = make(clock="realtime")
+    # A generous watchdog: on a loaded machine a DDS round trip can exceed 5 ms, and this test
+    # is about the loop, not the watchdog.
+    h = make(clock="realtime", command_timeout=0.5)
     h.probe.answer = echo(0.2)
     h.configure_and_activate()
     assert wait_for(lambda: len(h.probe.ticks()) > 200)

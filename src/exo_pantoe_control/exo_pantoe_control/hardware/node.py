@@ -422,7 +422,8 @@ class HardwareNode(Node):
             self._prev_slot = slot
             samples = core.sample(stamp_ns=self.get_clock().now().nanoseconds)
             self._published_at[samples.tick] = time.monotonic_ns()
-            self._published_at.pop(samples.tick - 64, None)
+            while len(self._published_at) > 256:  # oldest first (insertion order)
+                del self._published_at[next(iter(self._published_at))]
             self._publish(samples)
 
     def _stop_loop(self) -> None:
