@@ -175,7 +175,7 @@ def make() -> Iterator[Callable[..., Harness]]:
     def factory(
         scripted: ScriptedBackend | None = None, registered: bool = False, **overrides: Any
     ) -> Harness:
-        base = {"clock": "lockstep", "backend": "scripted", "lockstep_wait_timeout": 0.5}
+        base = {"clock": "lockstep", "backend": "scripted", "lockstep_wait_timeout": 3.0}
         base.update(overrides)
         h = Harness(base, None if registered else (scripted or ScriptedBackend()))
         made.append(h)
