@@ -337,6 +337,13 @@ def test_bad_parameter_refused_at_configure_naming_it(
     assert any("allowed range" in e or "one of" in e for e in h.hal.configure_errors)
 
 
+def test_integer_values_for_float_parameters_are_accepted(make: Callable[..., Harness]) -> None:
+    h = make(rate_hz=500, calibration_pose=[0, 0])  # as a YAML file would give them
+    assert h.hal.trigger_configure() == OK, h.hal.configure_errors
+    assert h.hal._core is not None
+    assert h.hal._core.dt == pytest.approx(0.002)
+
+
 def test_calibrate_service_zeroes_and_stores(make: Callable[..., Harness], tmp_path: Any) -> None:
     path = tmp_path / "cal.yaml"
     h = make(scripted=ScriptedBackend(encoder_offset=500), calibration_file=str(path))

@@ -65,15 +65,21 @@ class HardwareNode(Node):
         )
         # Overrides were auto-declared (so that `<backend>.<key>` ones exist); re-declare ours
         # with their descriptors and ranges (the override value is kept).
-        # An override that its own range refuses would make rclpy raise here, in the
-        # constructor; declare that one untyped and unranged instead, so that configure
-        # refuses it with a message naming it and its range (as for every bad parameter).
+        # An override that its own range refuses, or of another type than the default (YAML
+        # `rate_hz: 1000`), would make rclpy raise here, in the constructor; declare that one
+        # untyped and unranged instead, so that configure judges it (an int for a float is
+        # fine) and refuses a bad one with a message naming it and its range.
         bad: list[Any] = []
         for spec in SPECS:
             if self.has_parameter(spec.name):
                 value = self.get_parameter(spec.name).value
                 self.undeclare_parameter(spec.name)
-                if spec.check(list(value) if isinstance(value, tuple) else value) is not None:
+                value = list(value) if isinstance(value, tuple) else value
+                same_type = type(value) is type(spec.default) and (
+                    not isinstance(value, list)
+                    or all(type(v) is type(d) for v, d in zip(value, spec.default, strict=False))
+                )
+                if not same_type or spec.check(value) is not None:
                     bad.append(spec)
         param_specs.declare(self, [s for s in SPECS if s not in bad])
         for spec in bad:
@@ -494,7 +500,8 @@ class HardwareNode(Node):
                     "(deactivate or e-stop first), joints at zero, springs unloaded"
                 )
                 return response
-            pose = dict(zip(JOINTS, self.get_parameter("calibration_pose").value, strict=True))
+            pose_values = self.get_parameter("calibration_pose").value
+            pose = {j: float(a) for j, a in zip(JOINTS, pose_values, strict=True)}
             try:
                 cal = core.calibrate(pose)
             except DeviceError as exc:

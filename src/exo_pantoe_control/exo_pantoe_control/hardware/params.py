@@ -91,7 +91,9 @@ def cross_check(values: Mapping[str, Any]) -> list[str]:
     if len(set(expected)) != len(expected):
         errors.append(f"expected_commands: {expected!r} names a joint twice")
     pose = values.get("calibration_pose", [0.0, 0.0])
-    if len(pose) != len(JOINTS) or not all(isinstance(a, float) for a in pose):
+    if len(pose) != len(JOINTS) or not all(
+        isinstance(a, int | float) and not isinstance(a, bool) for a in pose
+    ):
         errors.append(f"calibration_pose: {list(pose)!r} must be {len(JOINTS)} angles [rad]")
     else:
         from exo_pantoe_control.device import DEVICE
@@ -106,8 +108,8 @@ def cross_check(values: Mapping[str, Any]) -> list[str]:
     rate = values.get("rate_hz")
     timeout = values.get("command_timeout")
     if (
-        isinstance(rate, float)
-        and isinstance(timeout, float)
+        isinstance(rate, int | float)
+        and isinstance(timeout, int | float)
         and rate > 0.0
         and timeout * rate < 1.0
     ):
