@@ -17,6 +17,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 for p in (ROOT, ROOT / "src" / "exo_pantoe_control"):
@@ -41,7 +42,7 @@ def baseline(bag: Path, topics: set[str]) -> tuple[int, float, float]:
     with AnyReader([bag]) as reader:
         conns = [c for c in reader.connections if c.topic in topics]
         for conn, _ts, raw in reader.messages(connections=conns):
-            msg = reader.deserialize(raw, conn.msgtype)
+            msg: Any = reader.deserialize(raw, conn.msgtype)
             n += 1
             if conn.topic == "/exo/ankle/sea_state":
                 t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
@@ -56,11 +57,24 @@ def main() -> dict[str, float]:
     try:
         bag = tmp / "bench"
         t0 = time.perf_counter()
-        gait_bag(bag, SECONDS, 1.0, scenario="bench", signals={
-            "ankle": {"bus_voltage": 24.0, "bus_current": lambda t: 0.5 + np.sin(t),
-                      "motor_current": lambda t: np.cos(t), "joint_torque": lambda t: np.sin(3 * t),
-                      "joint_velocity": 1.0, "motor_voltage": 6.0, "motor_velocity": 50.0},
-            "toe": {"bus_voltage": 24.0, "bus_current": 0.1}})
+        gait_bag(
+            bag,
+            SECONDS,
+            1.0,
+            scenario="bench",
+            signals={
+                "ankle": {
+                    "bus_voltage": 24.0,
+                    "bus_current": lambda t: 0.5 + np.sin(t),
+                    "motor_current": np.cos,
+                    "joint_torque": lambda t: np.sin(3 * t),
+                    "joint_velocity": 1.0,
+                    "motor_voltage": 6.0,
+                    "motor_velocity": 50.0,
+                },
+                "toe": {"bus_voltage": 24.0, "bus_current": 0.1},
+            },
+        )
         write_s = time.perf_counter() - t0
         total = 4 * (int(SECONDS * 1000) + 1)
         t0, w0 = time.process_time(), time.perf_counter()
@@ -74,16 +88,21 @@ def main() -> dict[str, float]:
         ours_energy = float(je.per_stride["battery_energy"].sum())
         ours_rate, base_rate = ours_n / ours_s, base_n / base_s
         ratio = ours_rate / base_rate
-        print(f"bag: {total} messages ({SECONDS:.0f} s at 1 kHz, 4 topics), written in {write_s:.1f} s")
+        print(
+            f"bag: {total} messages ({SECONDS:.0f} s at 1 kHz, 4 topics), "
+            f"written in {write_s:.1f} s"
+        )
         print("CPU seconds of this process (the machine is shared; wall time is noisier)")
         print(f"{'':32s}{'messages':>10s}{'seconds':>9s}{'msg/s':>12s}")
         print(f"{'ours: bulk decode + energy':32s}{ours_n:>10d}{ours_s:>9.2f}{ours_rate:>12.0f}")
         print(f"{'rosbags deserialise + loop':32s}{base_n:>10d}{base_s:>9.2f}{base_rate:>12.0f}")
         print(f"(ours in wall time: {ours_wall:.2f} s)")
         ok = "met" if ratio >= GOAL_RATIO else "NOT met"
-        print(f"ratio {ratio:.1f}x (goal >= {GOAL_RATIO:.0f}x: {ok}); "
-              f"ankle battery energy ours {ours_energy:.3f} J, baseline {base_energy:.3f} J "
-              f"(baseline includes the samples before the first heel strike)")
+        print(
+            f"ratio {ratio:.1f}x (goal >= {GOAL_RATIO:.0f}x: {ok}); "
+            f"ankle battery energy ours {ours_energy:.3f} J, baseline {base_energy:.3f} J "
+            f"(baseline includes the samples before the first heel strike)"
+        )
         return {
             "analysis_messages": float(ours_n),
             "analysis_msgs_per_s": ours_rate,

@@ -21,24 +21,43 @@ def bags(tmp_path_factory) -> list[Path]:
     root = tmp_path_factory.mktemp("bags")
     out = []
     for name, current in (("rigid_plate", 0.3), ("passive_toe", 0.2), ("active_toe", 0.5)):
-        gait_bag(root / name, 3.0, 1.0, scenario=name, signals={
-            "ankle": {"bus_voltage": 24.0, "bus_current": current},
-            "toe": {"bus_voltage": 24.0, "bus_current": current / 2,
-                    "joint_torque": lambda t: np.sin(6 * t), "joint_velocity": 1.0}})
+        gait_bag(
+            root / name,
+            3.0,
+            1.0,
+            scenario=name,
+            signals={
+                "ankle": {"bus_voltage": 24.0, "bus_current": current},
+                "toe": {
+                    "bus_voltage": 24.0,
+                    "bus_current": current / 2,
+                    "joint_torque": lambda t: np.sin(6 * t),
+                    "joint_velocity": 1.0,
+                },
+            },
+        )
         out.append(root / name)
     return out
 
 
 def test_table_csv_plot(bags: list[Path], tmp_path: Path, capsys) -> None:
-    code = main([*map(str, bags), "--csv", str(tmp_path / "e.csv"), "--plot", str(tmp_path / "e.png")])
+    code = main(
+        [*map(str, bags), "--csv", str(tmp_path / "e.csv"), "--plot", str(tmp_path / "e.png")]
+    )
     out = capsys.readouterr().out
     assert code == 0
     header = out.splitlines()[1]
     assert header.split() == ["rigid_plate", "passive_toe", "active_toe"]  # scenario names
     assert "7.200 ±" in out  # ankle rigid plate: 24 V x 0.3 A x 1 s
     rows = list(csv.DictReader((tmp_path / "e.csv").open()))
-    pick = [r for r in rows if r["scenario"] == "active_toe" and r["joint"] == "ankle"
-            and r["phase"] == "stride" and r["metric"] == "battery_energy"]
+    pick = [
+        r
+        for r in rows
+        if r["scenario"] == "active_toe"
+        and r["joint"] == "ankle"
+        and r["phase"] == "stride"
+        and r["metric"] == "battery_energy"
+    ]
     assert len(pick) == 1 and abs(float(pick[0]["mean"]) - 12.0) < 1e-9
     assert pick[0]["strides"] == "3"
     assert (tmp_path / "e.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -90,6 +109,8 @@ def test_no_strides(tmp_path: Path, capsys) -> None:
 
 def test_installed_command(bags: list[Path]) -> None:
     exe = ROOT / "install/exo_pantoe_control/lib/exo_pantoe_control/exo-pantoe-energy"
-    res = subprocess.run([str(exe), str(bags[0]), "--truth"], capture_output=True, text=True, check=False)
+    res = subprocess.run(
+        [str(exe), str(bags[0]), "--truth"], capture_output=True, text=True, check=False
+    )
     assert res.returncode == 0, res.stderr
     assert "battery energy" in res.stdout

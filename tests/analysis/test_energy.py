@@ -27,9 +27,22 @@ def _rel(a: float, b: float) -> float:
 @pytest.fixture(scope="module")
 def constant(tmp_path_factory) -> object:
     path = tmp_path_factory.mktemp("c") / "bag"
-    gait_bag(path, 4.0, T, signals={"ankle": {
-        "bus_voltage": V, "bus_current": 0.5, "motor_voltage": 12.0, "motor_current": 2.0,
-        "motor_velocity": 100.0, "joint_torque": 3.0, "joint_velocity": -0.5}})
+    gait_bag(
+        path,
+        4.0,
+        T,
+        signals={
+            "ankle": {
+                "bus_voltage": V,
+                "bus_current": 0.5,
+                "motor_voltage": 12.0,
+                "motor_current": 2.0,
+                "motor_velocity": 100.0,
+                "joint_torque": 3.0,
+                "joint_velocity": -0.5,
+            }
+        },
+    )
     return analyse(path)
 
 
@@ -57,7 +70,9 @@ def test_constant_power_exact(constant) -> None:
 def test_phases_add_up_to_strides(constant) -> None:
     je = constant.joints["ankle"]
     for metric in ("battery_energy", "copper_loss", "joint_work_negative"):
-        np.testing.assert_allclose(je.per_phase[metric].sum(axis=1), je.per_stride[metric], rtol=1e-12)
+        np.testing.assert_allclose(
+            je.per_phase[metric].sum(axis=1), je.per_stride[metric], rtol=1e-12
+        )
     # Loading is 12 % of the synthetic cycle
     np.testing.assert_allclose(je.per_phase["battery_energy"][:, 1], 0.12 * 12.0, rtol=1e-9)
 
@@ -69,15 +84,21 @@ def _tick_mean_sine(t: np.ndarray, c: float, a: float, w: float) -> np.ndarray:
 
 def test_zoh_sinusoid_with_regeneration(tmp_path: Path) -> None:
     c, a, w = 0.2, 1.0, 2 * math.pi / T
-    gait_bag(tmp_path / "b", 3.0, T, signals={"ankle": {
-        "bus_voltage": V, "bus_current": lambda t: _tick_mean_sine(t, c, a, w)}})
+    gait_bag(
+        tmp_path / "b",
+        3.0,
+        T,
+        signals={"ankle": {"bus_voltage": V, "bus_current": lambda t: _tick_mean_sine(t, c, a, w)}},
+    )
     je = analyse(tmp_path / "b").joints["ankle"]
     # With regeneration: the rectangle sum of tick means is the exact integral.
     exact = V * c * T
     assert np.all(np.abs(je.per_stride["battery_energy"] - exact) <= 1e-9 * V * a * T)
     # Without: exact of max(P, 0) over a period, within n_cross * h^2 max|P'| (2 crossings).
     s = c / a
-    no_regen = V * T / (2 * math.pi) * (c * (math.pi + 2 * math.asin(s)) + 2 * a * math.sqrt(1 - s * s))
+    no_regen = (
+        V * T / (2 * math.pi) * (c * (math.pi + 2 * math.asin(s)) + 2 * a * math.sqrt(1 - s * s))
+    )
     bound = 2 * H**2 * V * a * w
     err = np.abs(je.per_stride["battery_energy_no_regen"] - no_regen)
     assert np.all(err <= bound), (err, bound)
@@ -86,10 +107,18 @@ def test_zoh_sinusoid_with_regeneration(tmp_path: Path) -> None:
 
 def test_trapezoid_sinusoid_work_within_bound(tmp_path: Path) -> None:
     ta, wb, phi, w = 20.0, 3.0, 0.7, 2 * math.pi / T
-    gait_bag(tmp_path / "b", 3.0, T, signals={"ankle": {
-        "joint_torque": lambda t: ta * np.sin(w * t),
-        "joint_velocity": lambda t: wb * np.sin(w * t + phi),
-        "motor_current": lambda t: 1.5 * np.sin(w * t)}})
+    gait_bag(
+        tmp_path / "b",
+        3.0,
+        T,
+        signals={
+            "ankle": {
+                "joint_torque": lambda t: ta * np.sin(w * t),
+                "joint_velocity": lambda t: wb * np.sin(w * t + phi),
+                "motor_current": lambda t: 1.5 * np.sin(w * t),
+            }
+        },
+    )
     je = analyse(tmp_path / "b").joints["ankle"]
     # P = ta wb / 2 (cos(phi) - cos(2 w t + phi)); max|P''| = ta wb / 2 (2 w)^2
     p2 = ta * wb / 2 * (2 * w) ** 2
@@ -102,7 +131,10 @@ def test_trapezoid_sinusoid_work_within_bound(tmp_path: Path) -> None:
     assert np.all(np.abs(net - signed) <= T * H**2 / 12 * p2)
     assert np.all(np.abs(je.per_stride["joint_work_positive"] - pos) <= T * H**2 / 8 * p2)
     copper = ANKLE.resistance * 1.5**2 * T / 2
-    assert np.all(np.abs(je.per_stride["copper_loss"] - copper) <= T * H**2 / 12 * ANKLE.resistance * 1.5**2 * 2 * w**2)
+    assert np.all(
+        np.abs(je.per_stride["copper_loss"] - copper)
+        <= T * H**2 / 12 * ANKLE.resistance * 1.5**2 * 2 * w**2
+    )
 
 
 def test_truth_and_detector_strides_agree(tmp_path: Path) -> None:

@@ -6,6 +6,10 @@ import math
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool
+
 from exo_pantoe_msgs.msg import (
     ControllerState,
     FootSensors,
@@ -14,9 +18,6 @@ from exo_pantoe_msgs.msg import (
     SeaState,
     SimGroundTruth,
 )
-from rclpy.serialization import serialize_message
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool
 
 TOPICS: dict[str, str] = {
     "/exo/ankle/sea_state": "exo_pantoe_msgs/msg/SeaState",
@@ -93,7 +94,10 @@ def messages_for_tick(tick: int) -> list[tuple[str, Any]]:
             _stamp(d, tick, "")
             d.status = [
                 DiagnosticStatus(
-                    level=b"\x00", name="hal", message="ok", values=[KeyValue(key="tick", value=str(tick))]
+                    level=b"\x00",
+                    name="hal",
+                    message="ok",
+                    values=[KeyValue(key="tick", value=str(tick))],
                 )
             ]
             out.append((topic, d))

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
-from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from exo_pantoe_control.recording import Bag, BagWriter, decode, layout_of
 from exo_pantoe_control.recording.schema import message_definition
@@ -55,15 +55,20 @@ def test_every_project_type_matches_rosbags(tmp_path: Path) -> None:
 )
 def test_any_frame_id_length(tmp_path_factory, frames: list[str], values: list[float]) -> None:
     """frame_id of any length (so every alignment residue) decodes to the right fields."""
-    from exo_pantoe_msgs.msg import GaitPhase, SeaState
     from rclpy.serialization import serialize_message
+
+    from exo_pantoe_msgs.msg import GaitPhase, SeaState
 
     bag_dir = tmp_path_factory.mktemp("h") / "b"
     sent = []
-    with BagWriter(bag_dir, {"/s": "exo_pantoe_msgs/msg/SeaState", "/g": "exo_pantoe_msgs/msg/GaitPhase"}) as w:
+    with BagWriter(
+        bag_dir, {"/s": "exo_pantoe_msgs/msg/SeaState", "/g": "exo_pantoe_msgs/msg/GaitPhase"}
+    ) as w:
         for i, frame in enumerate(frames):
             v = values[i % len(values)]
-            s = SeaState(seq=i, tick=3 * i, bus_voltage=v, status=i, current_limit=-v, encoder_counts=-i)
+            s = SeaState(
+                seq=i, tick=3 * i, bus_voltage=v, status=i, current_limit=-v, encoder_counts=-i
+            )
             s.header.frame_id = frame
             g = GaitPhase(seq=i, tick=i, phase=i % 6, stride_count=i, cycle_percent=v, reason=frame)
             g.header.frame_id = frame[::-1]
@@ -93,7 +98,9 @@ def test_unaligned_layout_matches_rosbags(tmp_path: Path) -> None:
     sent = []
     with BagWriter(tmp_path / "r", {"/r": name}, compression="none") as w:
         for i in range(40):
-            m = Range(radiation_type=i % 2, field_of_view=0.1 * i, min_range=-1.0 * i, range=2.5 + i)
+            m = Range(
+                radiation_type=i % 2, field_of_view=0.1 * i, min_range=-1.0 * i, range=2.5 + i
+            )
             m.header.frame_id = "x" * (i % 11)
             m.header.stamp.sec = i
             data = serialize_message(m)

@@ -59,10 +59,9 @@ def _start(tmp: Path, chunk: int) -> subprocess.Popen:
 
 
 def _publish_stream(node, executor, proc: subprocess.Popen) -> list:
-    from exo_pantoe_msgs.msg import GaitPhase, SeaState
-
     from exo_pantoe_control.common.qos import STATE_QOS
     from exo_pantoe_control.orchestration.lifecycle_client import LifecycleClient
+    from exo_pantoe_msgs.msg import GaitPhase, SeaState
 
     pubs = {
         "/exo/ankle/sea_state": node.create_publisher(SeaState, "/exo/ankle/sea_state", STATE_QOS),

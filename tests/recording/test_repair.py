@@ -47,7 +47,9 @@ def _chunk_ends(bag: Path) -> list[tuple[int, int]]:
 
 @settings(max_examples=25)
 @given(fraction=st.floats(0.0, 1.0))
-def test_cut_anywhere_keeps_complete_chunks(finished: Path, tmp_path_factory, fraction: float) -> None:
+def test_cut_anywhere_keeps_complete_chunks(
+    finished: Path, tmp_path_factory, fraction: float
+) -> None:
     ends = _chunk_ends(finished)
     size = (finished / "bag_0.mcap").stat().st_size
     cut = int(fraction * (ends[-1][0] - 30)) + 30

@@ -61,6 +61,7 @@ def test_schemas_embedded_with_dependencies(tmp_path: Path) -> None:
     _record(bag, "none", ticks=5)
     with (bag / "bag_0.mcap").open("rb") as f:
         summary = make_reader(f).get_summary()
+    assert summary is not None
     schemas = {s.name: s for s in summary.schemas.values()}
     assert set(schemas) == set(TOPICS.values())
     sea = schemas["exo_pantoe_msgs/msg/SeaState"]
@@ -86,7 +87,9 @@ def test_metadata_written_at_start_and_finalised(tmp_path: Path) -> None:
     w.close()
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert info["message_count"] == len(items)
-    counts = {t["topic_metadata"]["name"]: t["message_count"] for t in info["topics_with_message_count"]}
+    counts = {
+        t["topic_metadata"]["name"]: t["message_count"] for t in info["topics_with_message_count"]
+    }
     assert counts == dict(Counter(t for t, *_ in items))
     assert info["custom_data"]["seed"] == "7"
     assert yaml.safe_load(info["custom_data"]["scenario"]) == {"name": "unit"}

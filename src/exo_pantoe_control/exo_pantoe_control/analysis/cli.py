@@ -27,9 +27,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("bags", nargs="+", type=Path, help="rosbag2 directories (or .mcap files)")
     p.add_argument("--csv", type=Path, help="write every figure (per stride and per phase)")
     p.add_argument("--plot", type=Path, help="write a PNG bar chart comparing the bags")
-    p.add_argument(
-        "--truth", action="store_true", help="strides from the simulator's ground truth"
-    )
+    p.add_argument("--truth", action="store_true", help="strides from the simulator's ground truth")
     p.add_argument("--phases", action="store_true", help="also print the per-phase breakdown")
     return p
 

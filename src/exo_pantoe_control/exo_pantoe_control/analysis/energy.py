@@ -79,7 +79,9 @@ def trapezoid_parts(t: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return pos, neg
 
 
-def interval_metrics(s: JointSeries, resistance: float, torque_constant: float) -> dict[str, np.ndarray]:
+def interval_metrics(
+    s: JointSeries, resistance: float, torque_constant: float
+) -> dict[str, np.ndarray]:
     """Every additive metric per interval (length n-1)."""
     t = s.t
     p_batt = s.bus_voltage * s.bus_current

@@ -112,6 +112,7 @@ def _series(arr: np.ndarray) -> JointSeries:
 def per_stride(
     series: JointSeries,
     strikes: np.ndarray,
+    *,
     phase_stamp: np.ndarray,
     phase: np.ndarray,
     resistance: float,
@@ -183,7 +184,14 @@ def analyse(path: str | Path, truth: bool = False) -> BagEnergy:
             joint = _joint_of(topic)
             r, kt, csrc = _constants(joint, bag.provenance)
             series = _series(arr)
-            b, out, phases = per_stride(series, strikes, ev_t, ev["phase"], r, kt)
+            b, out, phases = per_stride(
+                series,
+                strikes,
+                phase_stamp=ev_t,
+                phase=ev["phase"],
+                resistance=r,
+                torque_constant=kt,
+            )
             if b.size < 2:
                 raise AnalysisError(
                     f"{bag.path}: {len(strikes)} heel strike(s) on {src[0]} within {topic}: "

@@ -22,7 +22,9 @@ from exo_pantoe_control.recording.schema import first_fields
 Signal = Callable[[np.ndarray], np.ndarray]
 
 
-def encode(type_name: str, frame_id: str, stamp_ns: np.ndarray, values: Mapping[str, Any]) -> list[bytes]:
+def encode(
+    type_name: str, frame_id: str, stamp_ns: np.ndarray, values: Mapping[str, Any]
+) -> list[bytes]:
     """CDR payloads (encapsulation included) of n messages of `type_name`, one frame_id."""
     definition = message_definition(type_name)
     layout = layout_of(definition, type_name)
@@ -60,6 +62,7 @@ def gait_bag(
     path: Path,
     duration: float,
     stride_time: float,
+    *,
     rate: float = 1000.0,
     signals: Mapping[str, Mapping[str, Signal | float]] | None = None,
     scenario: str = "synthetic",
@@ -69,15 +72,19 @@ def gait_bag(
 ) -> None:
     """A bag of `duration` s: heel strikes every `stride_time` s from t = 0; per joint, SeaState
     fields given by `signals[joint][field]` (function of t [s] or a constant)."""
-    n = int(round(duration * rate)) + 1
+    n = round(duration * rate) + 1
     tick = np.arange(n, dtype=np.int64)
     stamp = (tick * round(1e9 / rate)).astype(np.int64)
     t = stamp * 1e-9
     cycle = (t % stride_time) / stride_time
     # Phase by cycle fraction (normal gait: stance 60 %), and the event that starts it.
-    bounds = [(0.0, Phase.LOADING, Event.HS), (0.12, Phase.MID_STANCE, Event.FF),
-              (0.31, Phase.TERMINAL_STANCE, Event.MS), (0.5, Phase.PUSH_OFF, Event.HO),
-              (0.62, Phase.SWING, Event.TO)]
+    bounds = [
+        (0.0, Phase.LOADING, Event.HS),
+        (0.12, Phase.MID_STANCE, Event.FF),
+        (0.31, Phase.TERMINAL_STANCE, Event.MS),
+        (0.5, Phase.PUSH_OFF, Event.HO),
+        (0.62, Phase.SWING, Event.TO),
+    ]
     phase = np.zeros(n, np.uint8)
     event_of_phase = np.zeros(n, np.uint8)
     for lo, ph, ev in bounds:
@@ -96,17 +103,56 @@ def gait_bag(
         vals: dict[str, Any] = {"seq": tick, "tick": tick}
         for name, sig in fields.items():
             vals[name] = sig(t) if callable(sig) else sig
-        streams.append((f"/exo/{joint}/sea_state", encode("exo_pantoe_msgs/msg/SeaState", joint, stamp, vals)))
-    streams.append(("/exo/gait_phase", encode("exo_pantoe_msgs/msg/GaitPhase", "foot", stamp, {
-        "seq": tick, "tick": tick, "phase": phase, "last_event": event_of_phase,
-        "stride_count": stride + 1, "last_event_time": last_event_time, "cycle_percent": 100 * cycle})))
+        streams.append(
+            (f"/exo/{joint}/sea_state", encode("exo_pantoe_msgs/msg/SeaState", joint, stamp, vals))
+        )
+    streams.append(
+        (
+            "/exo/gait_phase",
+            encode(
+                "exo_pantoe_msgs/msg/GaitPhase",
+                "foot",
+                stamp,
+                {
+                    "seq": tick,
+                    "tick": tick,
+                    "phase": phase,
+                    "last_event": event_of_phase,
+                    "stride_count": stride + 1,
+                    "last_event_time": last_event_time,
+                    "cycle_percent": 100 * cycle,
+                },
+            ),
+        )
+    )
     if truth:
         event = np.where(change, event_of_phase, 0).astype(np.uint8)
-        streams.append(("/exo/sim/ground_truth", encode("exo_pantoe_msgs/msg/SimGroundTruth", "", stamp, {
-            "seq": tick, "tick": tick, "phase": phase, "event": event, "stride": stride,
-            "cycle_percent": 100 * cycle, "stride_time": stride_time})))
-    with BagWriter(path, topics, {"scenario": scenario, "seed": 0, "clock": "synthetic"},
-                   compression=compression, chunk_size=chunk_size) as w:
+        streams.append(
+            (
+                "/exo/sim/ground_truth",
+                encode(
+                    "exo_pantoe_msgs/msg/SimGroundTruth",
+                    "",
+                    stamp,
+                    {
+                        "seq": tick,
+                        "tick": tick,
+                        "phase": phase,
+                        "event": event,
+                        "stride": stride,
+                        "cycle_percent": 100 * cycle,
+                        "stride_time": stride_time,
+                    },
+                ),
+            )
+        )
+    with BagWriter(
+        path,
+        topics,
+        {"scenario": scenario, "seed": 0, "clock": "synthetic"},
+        compression=compression,
+        chunk_size=chunk_size,
+    ) as w:
         for i in range(n):
             for topic, data in streams:
                 w.write(topic, data[i], int(stamp[i]))

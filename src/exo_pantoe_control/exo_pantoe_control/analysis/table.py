@@ -55,8 +55,11 @@ def format_table(results: Sequence[BagEnergy], phases: bool = False) -> str:
                 row += f"{(_cell(*je.mean_sd(metric)) if je else '-'):>{width + 2}}"
             lines.append(row)
         if phases:
-            short = {"battery_energy": "battery", "joint_work_positive": "joint +",
-                     "joint_work_negative": "joint -"}
+            short = {
+                "battery_energy": "battery",
+                "joint_work_positive": "joint +",
+                "joint_work_negative": "joint -",
+            }
             for metric, label in short.items():
                 for ph in PHASES:
                     row = f"  {label:<8} {ph.name.lower():<17}"
@@ -82,6 +85,15 @@ def write_csv(results: Sequence[BagEnergy], path: Path) -> None:
                     for scope, ph in scopes:
                         mean, sd = je.mean_sd(metric, ph)
                         w.writerow(
-                            [str(r.path), r.name, joint, scope, metric, f"{mean:.9g}",
-                             f"{sd:.9g}", je.n_strides, unit]
+                            [
+                                str(r.path),
+                                r.name,
+                                joint,
+                                scope,
+                                metric,
+                                f"{mean:.9g}",
+                                f"{sd:.9g}",
+                                je.n_strides,
+                                unit,
+                            ]
                         )

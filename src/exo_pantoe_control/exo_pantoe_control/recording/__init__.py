@@ -5,7 +5,14 @@ Pure modules (no rclpy): writer, reader, cdr, schema, loss, repair, info. The `r
 """
 
 from .cdr import Layout, decode, layout_of
-from .errors import BagError, CorruptBagError, NotABagError, SchemaError, TruncatedBagError, WriterError
+from .errors import (
+    BagError,
+    CorruptBagError,
+    NotABagError,
+    SchemaError,
+    TruncatedBagError,
+    WriterError,
+)
 from .info import BagInfo, bag_info
 from .loss import LossCounter
 from .reader import Bag, RawBlock

@@ -102,7 +102,12 @@ def _header(block: RawBlock) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _decode_residue(
-    block: RawBlock, layout: Layout, sel: np.ndarray, start: np.ndarray, residue: int,
+    block: RawBlock,
+    layout: Layout,
+    *,
+    sel: np.ndarray,
+    start: np.ndarray,
+    residue: int,
     out: np.ndarray | None = None,
 ) -> np.ndarray:
     offs, size = layout.offsets(residue)
@@ -111,7 +116,12 @@ def _decode_residue(
     dt = layout.row_dtype(offs, size)
     if out is None:
         out = np.empty(sel.size, dtype=dt)
-    rows(block.buf, block.starts[sel] + start, size, out.view(np.uint8).reshape(-1, dt.itemsize)[:, HEAD:])
+    rows(
+        block.buf,
+        block.starts[sel] + start,
+        size,
+        out.view(np.uint8).reshape(-1, dt.itemsize)[:, HEAD:],
+    )
     return out
 
 
@@ -120,13 +130,17 @@ def decode_block(block: RawBlock, layout: Layout, out: np.ndarray | None = None)
     stamp, after = _header(block)
     if layout.aligned8 or not layout.names:
         start = after + (-(after - 4)) % 8 if layout.names else after
-        rec = _decode_residue(block, layout, np.arange(after.size), start, 0, out)
+        rec = _decode_residue(
+            block, layout, sel=np.arange(after.size), start=start, residue=0, out=out
+        )
     else:
         residue = (after - 4) % 8
-        rec = np.empty(after.size, dtype=layout.row_dtype(*layout.offsets(0))) if out is None else out
+        rec = (
+            np.empty(after.size, dtype=layout.row_dtype(*layout.offsets(0))) if out is None else out
+        )
         for r in np.unique(residue):
             sel = np.nonzero(residue == r)[0]
-            part = _decode_residue(block, layout, sel, after[sel], int(r))
+            part = _decode_residue(block, layout, sel=sel, start=after[sel], residue=int(r))
             for name in layout.names:
                 rec[name][sel] = part[name]
     rec["stamp_ns"] = stamp
@@ -155,7 +169,9 @@ def decode_topics(bag: Bag, layouts: dict[str, Layout]) -> dict[str, np.ndarray]
     if counts is None:  # no indexes to size the output from: decode per block, then join
         raw = bag.raw_topics(topics)
         return {t: decode(raw[t], layouts[t]) for t in topics}
-    out = {t: np.empty(counts[t], dtype=layouts[t].row_dtype(*layouts[t].offsets(0))) for t in topics}
+    out = {
+        t: np.empty(counts[t], dtype=layouts[t].row_dtype(*layouts[t].offsets(0))) for t in topics
+    }
     pos = dict.fromkeys(topics, 0)
     for blocks in bag.iter_blocks(topics):
         for topic, block in blocks.items():
@@ -164,5 +180,7 @@ def decode_topics(bag: Bag, layouts: dict[str, Layout]) -> dict[str, np.ndarray]
             pos[topic] += n
     bad = [t for t in topics if pos[t] != counts[t]]
     if bad:
-        raise CorruptBagError(f"{bad[0]}: the message index lists {counts[bad[0]]} messages, found {pos[bad[0]]}")
+        raise CorruptBagError(
+            f"{bad[0]}: the message index lists {counts[bad[0]]} messages, found {pos[bad[0]]}"
+        )
     return out

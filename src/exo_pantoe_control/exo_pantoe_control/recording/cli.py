@@ -36,8 +36,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{res.bag}: MCAP file was complete; metadata.yaml and loss.yaml rebuilt")
             else:
                 print(f"{res.bag}: repaired ({res.problem})")
-                print(f"  recovered {sum(res.counts.values())} messages in {res.chunks} chunks;"
-                      f" dropped {res.bytes_dropped} bytes after the last complete chunk")
+                print(
+                    f"  recovered {sum(res.counts.values())} messages in {res.chunks} chunks;"
+                    f" dropped {res.bytes_dropped} bytes after the last complete chunk"
+                )
                 if res.backup:
                     print(f"  damaged file kept as {res.backup}")
             for topic, n in sorted(res.counts.items()):

@@ -51,13 +51,23 @@ def bag_info(path: str | Path) -> BagInfo:
                 except SchemaError:
                     continue
                 tick_name = arr.dtype.names[3] if has_tick and arr.dtype.names else None
-                losses[topic] = loss_from_counters(arr["seq"], arr[tick_name] if tick_name else None)
+                losses[topic] = loss_from_counters(
+                    arr["seq"], arr[tick_name] if tick_name else None
+                )
         recorded = None
         loss_file = bag.path / LOSS_FILE if bag.path.is_dir() else None
         if loss_file is not None and loss_file.is_file():
             recorded = yaml.safe_load(loss_file.read_text())
         return BagInfo(
-            bag.path, bag.name, start or 0, end, bag.topics, counts, bag.provenance, losses, recorded
+            bag.path,
+            bag.name,
+            start or 0,
+            end,
+            bag.topics,
+            counts,
+            bag.provenance,
+            losses,
+            recorded,
         )
 
 

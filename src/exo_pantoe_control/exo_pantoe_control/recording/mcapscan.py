@@ -132,7 +132,7 @@ def decompress(data: bytes | memoryview, compression: str, size: int) -> bytes:
 
         return zstandard.ZstdDecompressor().decompress(bytes(data), max_output_size=size)
     if compression == "lz4":
-        import lz4.frame
+        import lz4.frame  # type: ignore[import-untyped]
 
         return bytes(lz4.frame.decompress(bytes(data)))
     raise CorruptBagError(f"chunk compression {compression!r} is not one of '', zstd, lz4")

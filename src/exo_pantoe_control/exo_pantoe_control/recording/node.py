@@ -94,7 +94,11 @@ class RecorderNode(Node):
     def _discover(self) -> None:
         assert self._params is not None and self._pipeline is not None
         for topic, types in self.get_topic_names_and_types():
-            if topic in self._subs or topic in self._skipped or not wanted(topic, self._params.topics):
+            if (
+                topic in self._subs
+                or topic in self._skipped
+                or not wanted(topic, self._params.topics)
+            ):
                 continue
             if len(types) != 1:
                 self.get_logger().warning(f"{topic}: several types {types}; not recorded")
@@ -116,9 +120,7 @@ class RecorderNode(Node):
     def _qos_for(self, topic: str) -> QoSProfile:
         """RECORDER_QOS; transient-local when every publisher is latched (e.g. /exo/estop)."""
         pubs = self.get_publishers_info_by_topic(topic)
-        if pubs and all(
-            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in pubs
-        ):
+        if pubs and all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in pubs):
             return QoSProfile(
                 history=RECORDER_QOS.history,
                 depth=RECORDER_QOS.depth,

@@ -29,20 +29,32 @@ SPECS: tuple[ParamSpec, ...] = (
         read_only=True,
     ),
     ParamSpec(
-        "compression", "lz4", "MCAP chunk compression (lz4: cheapest to write and to read back)", choices=("none", "zstd", "lz4"),
+        "compression",
+        "lz4",
+        "MCAP chunk compression (lz4: cheapest to write and to read back)",
+        choices=("none", "zstd", "lz4"),
         read_only=True,
     ),
     ParamSpec(
-        "chunk_size", 1048576, "MCAP chunk size [bytes]: at most this much is lost on SIGKILL",
-        min=1024, max=268435456, read_only=True,
-    ),
-    ParamSpec(
-        "provenance", "", "YAML/JSON mapping stored in the bag (scenario, seed, params, commit)",
+        "chunk_size",
+        1048576,
+        "MCAP chunk size [bytes]: at most this much is lost on SIGKILL",
+        min=1024,
+        max=268435456,
         read_only=True,
     ),
     ParamSpec(
-        "log_time", "header", "MCAP log time: the message's header stamp, or the receive time",
-        choices=("header", "receive"), read_only=True,
+        "provenance",
+        "",
+        "YAML/JSON mapping stored in the bag (scenario, seed, params, commit)",
+        read_only=True,
+    ),
+    ParamSpec(
+        "log_time",
+        "header",
+        "MCAP log time: the message's header stamp, or the receive time",
+        choices=("header", "receive"),
+        read_only=True,
     ),
     ParamSpec(
         "discovery_period", 0.5, "how often new topics are looked for [s]", min=0.05, max=10.0
@@ -100,7 +112,7 @@ def parse_provenance(text: str) -> dict[str, Any]:
 
 def wanted(topic: str, prefixes: Sequence[str]) -> bool:
     """A configured name records that topic and everything under it."""
-    return any(p == "/" or topic == p or topic.startswith(p + "/") for p in prefixes)
+    return any(p in ("/", topic) or topic.startswith(p + "/") for p in prefixes)
 
 
 def to_json(values: Mapping[str, Any]) -> str:

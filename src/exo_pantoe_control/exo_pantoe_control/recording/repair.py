@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any, cast
 
 from mcap.writer import CompressionType, Writer
 
@@ -82,10 +82,10 @@ def repair(path: str | Path, keep_backup: bool = True) -> RepairResult:
         if not complete:
             tmp = mcap_path.with_name(mcap_path.name + ".repairing")
             stream = _UnbufferedFile(tmp)
-            writer = Writer(stream, compression=CompressionType.LZ4)
+            writer = Writer(cast("IO[bytes]", stream), compression=CompressionType.LZ4)
             writer.start(profile="ros2", library="exo_pantoe_control.recording.repair")
-            for name, data in contents.metadata.items():
-                writer.add_metadata(name, data)
+            for name, record in contents.metadata.items():
+                writer.add_metadata(name, record)
             schema_ids = {
                 s.id: writer.register_schema(s.name, s.encoding, s.data)
                 for s in contents.schemas.values()
@@ -97,16 +97,16 @@ def repair(path: str | Path, keep_backup: bool = True) -> RepairResult:
                 for c in contents.channels.values()
             }
         for cid, log, pub, data in ms.iter_messages(buf, contents):
-            topic = topics.get(cid)
-            if topic is None:
+            channel_topic = topics.get(cid)
+            if channel_topic is None:
                 continue
-            counts[topic] += 1
-            if topic in loss.topics:
-                loss.observe(topic, data)
+            counts[channel_topic] += 1
+            if channel_topic in loss.topics:
+                loss.observe(channel_topic, data)
             start = log if start is None else min(start, log)
             end = max(end, log)
             if not complete:
-                writer.add_message(channel_ids[cid], log, data, pub, counts[topic] - 1)
+                writer.add_message(channel_ids[cid], log, data, pub, counts[channel_topic] - 1)
         if not complete:
             writer.finish()
             stream.close()

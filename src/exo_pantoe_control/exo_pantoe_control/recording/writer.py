@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import IO, Any, cast
 
 from mcap.writer import CompressionType, Writer
 
@@ -99,7 +99,9 @@ class BagWriter:
         self._definitions = definitions
         self._stream = _UnbufferedFile(self.path / self.storage_file)
         self._mcap = Writer(
-            self._stream, chunk_size=chunk_size, compression=COMPRESSIONS[compression]
+            cast("IO[bytes]", self._stream),
+            chunk_size=chunk_size,
+            compression=COMPRESSIONS[compression],
         )
         self._mcap.start(profile="ros2", library="exo_pantoe_control.recording")
         self._schemas: dict[str, int] = {}
