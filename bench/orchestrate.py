@@ -7,6 +7,7 @@ import re
 import subprocess
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import yaml
 from rosbags.highlevel import AnyReader
@@ -36,7 +37,7 @@ def _hal_loop_diagnostics(bag: Path) -> dict[str, str]:
     with AnyReader([bag]) as reader:
         conns = [c for c in reader.connections if c.topic == "/diagnostics"]
         for conn, _t, raw in reader.messages(connections=conns):
-            msg = reader.deserialize(raw, conn.msgtype)
+            msg: Any = reader.deserialize(raw, conn.msgtype)
             for st in msg.status:
                 if st.name == "hardware_node: loop":
                     last = {kv.key: kv.value for kv in st.values}

@@ -31,7 +31,7 @@ from .errors import OrchestrationError
 from .progress import ProgressBar
 from .run import fixed_parameters, run_dir_of
 from .scenario import Scenario, node_parameters
-from .stack import StackResult, git_commit
+from .stack import StackResult, git_commit, walked_strides
 
 TYPES = {
     topics.SEA_STATE["ankle"]: "exo_pantoe_msgs/msg/SeaState",
@@ -104,9 +104,10 @@ def run_fast(scenario: Scenario, bag: Path) -> StackResult:
             truth = samples.ground_truth
             if truth is None:
                 raise OrchestrationError("fast mode needs a simulated backend (no ground truth)")
-            stride = truth.stride
+            stride = walked_strides(truth.stride)
             bar.update(min(stride, scenario.strides), samples.time, time.monotonic() - start)
-            if stride >= scenario.strides:
+            # A tenth of a stride past the last heel strike, so the detector has reported it.
+            if stride >= scenario.strides and truth.cycle_percent >= 10.0:
                 break
             replies = _tick(comp, samples, out)
             core.step(replies)

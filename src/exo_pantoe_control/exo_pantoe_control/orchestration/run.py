@@ -11,7 +11,7 @@ from .compose import sim_calibration
 from .errors import OrchestrationError
 from .progress import ProgressBar
 from .scenario import Scenario, node_parameters
-from .stack import Stack, StackResult, git_commit, provenance
+from .stack import Stack, StackResult, git_commit, provenance, walked_strides
 
 
 def run_dir_of(bag: Path) -> Path:
@@ -61,7 +61,7 @@ def run_stack(
         stack.bring_up()
         start = time.monotonic()
         # Generous: even a slow machine walks faster than 0.05x real time in lockstep.
-        budget = 60.0 + 40.0 * scenario.strides * 1.2
+        budget = 60.0 + 40.0 * (scenario.strides + 1) * 1.2
         failure = stack.run_strides(scenario.strides, bar.update, timeout=budget)
     except OrchestrationError as exc:
         failure = str(exc)
@@ -72,7 +72,7 @@ def run_stack(
         stack.close()
     result = StackResult(
         bag=bag,
-        strides=min(stack.status.stride, scenario.strides),
+        strides=min(walked_strides(stack.status.stride), scenario.strides),
         sim_time=stack.status.sim_time,
         wall_time=wall,
         failure=failure,

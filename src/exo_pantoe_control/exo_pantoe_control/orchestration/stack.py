@@ -67,6 +67,13 @@ class StackResult:
     stops: dict[str, str] = field(default_factory=dict)
 
 
+def walked_strides(true_stride: int) -> int:
+    """Strides walked after the first one. The first stride is the detector's acquisition
+    stride: it recognises a heel strike only after it has seen a swing, so a run of N strides
+    walks N + 1 and the bag holds N complete detected strides (heel strike to heel strike)."""
+    return max(0, true_stride - 1)
+
+
 def parse_hal_diagnostics(msg: DiagnosticArray, status: HalStatus) -> None:
     for st in msg.status:
         if not st.name.startswith(topics.HARDWARE_NODE):
@@ -210,6 +217,9 @@ class Stack:
             self.fixed.get(topics.GAIT_PHASE_DETECTOR, {}),
         )
         want = expected_subscribers(self.scenario, bool(det.get("pair_toe", False)))
+        # ... and the HAL's command subscriptions must see every controller that answers
+        # (a tick-0 answer sent before that match would be lost, and lockstep would fault).
+        pubs = {topics.MOTOR_COMMAND[j]: 1 for j in self.scenario.expected_commands}
         deadline = time.monotonic() + self.startup_timeout
         while True:
             short = {
@@ -217,6 +227,13 @@ class Stack:
                 for t, n in want.items()
                 if self._node.count_subscribers(t) < n
             }
+            short.update(
+                {
+                    f"{t} (publishers)": (self._node.count_publishers(t), n)
+                    for t, n in pubs.items()
+                    if self._node.count_publishers(t) < n
+                }
+            )
             if not short:
                 break
             dead = self.dead_node()
@@ -227,7 +244,7 @@ class Stack:
                 raise OrchestrationError(f"subscribers not matched in time: {detail}")
             self.spin_once(0.05)
         # Graph discovery runs slightly ahead of endpoint matching inside the HAL's participant.
-        end = time.monotonic() + 0.5
+        end = time.monotonic() + 1.0
         while time.monotonic() < end:
             self.spin_once(0.05)
 
@@ -240,13 +257,14 @@ class Stack:
         while True:
             self.spin_once(0.1)
             wall = time.monotonic() - start
-            on_progress(min(self.status.stride, strides), self.status.sim_time, wall)
+            walked = walked_strides(self.status.stride)
+            on_progress(min(walked, strides), self.status.sim_time, wall)
             if self.status.fault:
                 return f"{topics.HARDWARE_NODE}: latched fault: {self.status.fault}"
             dead = self.dead_node()
             if dead:
                 return f"{dead[0]}: {dead[1]}"
-            if self.status.stride >= strides:
+            if walked >= strides:
                 return ""
             if wall > timeout:
                 return (
