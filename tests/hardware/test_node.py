@@ -303,6 +303,19 @@ def test_estop_topic_and_service_latch_and_current_stays_zero(
     assert all(w[0]["ankle"] is None for w in h.backend.writes[n + 1 :])
 
 
+def test_estop_service_before_configure_latches_and_resets(
+    make: Callable[..., Harness],
+) -> None:
+    h = make()
+    assert h.probe.call(topics.ESTOP_SERVICE).success
+    assert h.hal.trigger_configure() == OK
+    core = h.hal._core
+    assert core is not None
+    assert core.safety.status("ankle") & Status.FAULT_ESTOP
+    assert h.probe.call(topics.RESET_FAULT_SERVICE).success  # the topic never held true
+    assert not core.safety.status("ankle") & Status.FAULT_ESTOP
+
+
 def test_frozen_backend_reported_on_diagnostics(make: Callable[..., Harness]) -> None:
     backend = ScriptedBackend()
     backend.frozen = True

@@ -99,7 +99,8 @@ class HardwareNode(Node):
         self._mode = ClockMode.REALTIME
         self._expected: tuple[str, ...] = ()
         self._active = False
-        self._estop_input = False
+        self._estop_input = False  # newest value on /exo/estop
+        self._estop_requested = False  # the estop service was called before configure
         self._pubs: dict[str, CountingPublisher] = {}
         self._joint_state_pub: Any = None
         self._clock_pub: Any = None
@@ -184,6 +185,9 @@ class HardwareNode(Node):
             backend.close()
             return FAILURE
         core.safety.set_estop_input(self._estop_input)
+        if self._estop_requested:
+            core.safety.trigger_estop("e-stop service (before configure)")
+            self._estop_requested = False
         with self._lock:
             self._core = core
         self._create_io()
@@ -455,7 +459,7 @@ class HardwareNode(Node):
     def _srv_estop(self, request: Any, response: Any) -> Any:
         with self._lock:
             if self._core is None:
-                self._estop_input = True  # applied at configure
+                self._estop_requested = True  # latched at configure
             else:
                 self._core.safety.trigger_estop("e-stop service")
         self.get_logger().warning("e-stop (service): current zeroed, latched")
@@ -474,8 +478,6 @@ class HardwareNode(Node):
             except ResetRefusedError as exc:
                 response.success, response.message = False, str(exc)
                 return response
-            if self._estop_input:
-                self._estop_input = False
             resumed = ""
             if self._stopped:
                 self._stopped = False
