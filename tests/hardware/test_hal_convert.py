@@ -17,7 +17,7 @@ pytestmark = pytest.mark.ros
 convert = pytest.importorskip("exo_pantoe_control.hardware.convert")
 
 
-def samples(tick: int = 1234):  # type: ignore[no-untyped-def]
+def samples(tick: int = 1234):
     core = HalCore(
         ScriptedBackend(), DEVICE, rate_hz=1000.0, command_timeout=0.005, expected_commands=[]
     )
