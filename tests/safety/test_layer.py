@@ -212,6 +212,19 @@ def test_rom_rule(angle: float, arm: float, current: float, cut: bool) -> None:
     assert bool(out.status & Status.LIMIT_ROM) is cut
 
 
+def test_rom_rule_looks_ahead_at_the_present_speed() -> None:
+    s = layer(rom_lookahead=0.03)
+    s.enable(0.0)
+    # 10 deg short of the upper end, moving at 7 rad/s: there in 25 ms. Cut.
+    moving = JointFeedback(17 * DEG, 7.0, 0.0, 0.05, 0.0)
+    out = s.apply("ankle", cmd(1.0, 0.0), moving, 0.0, DT)
+    assert out.command.current == 0.0
+    assert out.status & Status.LIMIT_ROM
+    # The same place at rest: untouched; and current braking the motion is allowed.
+    assert s.apply("ankle", cmd(1.0, 0.0), fb(angle=17 * DEG), 0.0, DT).command.current == 1.0
+    assert s.apply("ankle", cmd(-1.0, 0.0), moving, 0.0, DT).command.current == -1.0
+
+
 request = st.one_of(
     st.none(),
     st.builds(

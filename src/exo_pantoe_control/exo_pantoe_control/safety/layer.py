@@ -342,6 +342,10 @@ def _drives_past_rom(lim: JointSafetyLimits, fb: JointFeedback, current: float) 
     if not (math.isfinite(angle) and math.isfinite(arm)):
         return True  # cannot tell where the joint is: no current
     torque_sense = current * arm  # sign of the joint torque this current builds up
-    if angle >= lim.angle_max - lim.rom_margin and torque_sense > 0.0:
+    # Where the joint will be in rom_lookahead at its present speed: cutting the drive only at
+    # the margin lets the spring's stored energy carry a fast joint far past the end.
+    velocity = fb.joint_velocity if math.isfinite(fb.joint_velocity) else 0.0
+    ahead = angle + velocity * lim.rom_lookahead
+    if max(angle, ahead) >= lim.angle_max - lim.rom_margin and torque_sense > 0.0:
         return True
-    return angle <= lim.angle_min + lim.rom_margin and torque_sense < 0.0
+    return min(angle, ahead) <= lim.angle_min + lim.rom_margin and torque_sense < 0.0

@@ -36,6 +36,7 @@ class JointSafetyLimits:
     derate_temperature: float  # derating of the current limit starts here [K]
     max_winding_temperature: float  # the derated limit holds the winding at or below this [K]
     rated_continuous_current: float = math.inf  # the motor's rating, if below the thermal one [A]
+    rom_lookahead: float = 0.0  # the ROM rule also looks this far ahead at the present speed [s]
 
     def __post_init__(self) -> None:
         errors = validate(self)
@@ -55,6 +56,7 @@ class JointSafetyLimits:
 
 _POSITIVE = (
     "rom_margin",
+    "rom_lookahead",
     "max_joint_velocity",
     "peak_current",
     "reject_current",
@@ -79,9 +81,10 @@ def validate(limits: JointSafetyLimits) -> list[str]:
         return errors
     for name in _POSITIVE:
         value = getattr(limits, name)
-        lower_ok = value >= 0 if name == "rom_margin" else value > 0
+        zero_ok = name in ("rom_margin", "rom_lookahead")
+        lower_ok = value >= 0 if zero_ok else value > 0
         if not lower_ok:
-            bound = "[0, inf)" if name == "rom_margin" else "(0, inf)"
+            bound = "[0, inf)" if zero_ok else "(0, inf)"
             errors.append(f"{name}: {value!r} is outside the allowed range {bound}")
     if limits.angle_min >= limits.angle_max:
         errors.append(
@@ -110,14 +113,17 @@ def validate(limits: JointSafetyLimits) -> list[str]:
 
 def from_device(
     description: Any,
+    *,
     rom_margin: float = math.radians(1.0),
+    rom_lookahead: float = 0.03,
     ambient_temperature: float = ZERO_CELSIUS + 25.0,
     derate_band: float = 25.0,
     reject_factor: float = 2.0,
 ) -> JointSafetyLimits:
     """The limits of one joint from its `exo_pantoe_control.device.JointDescription`.
 
-    rom_margin: cut current driving past a ROM end this close to it [rad]; derate_band: the
+    rom_margin: cut current driving past a ROM end this close to it [rad]; rom_lookahead: and
+    when the joint will be that close within this time at its present speed [s]; derate_band: the
     thermal derating starts this many kelvin below the winding maximum; reject_factor: a
     set-point above this many peak currents is garbage, not a request to clip.
     """
@@ -139,4 +145,5 @@ def from_device(
         derate_temperature=float(motor.max_winding_temperature) - derate_band,
         max_winding_temperature=float(motor.max_winding_temperature),
         rated_continuous_current=float(motor.continuous_current),
+        rom_lookahead=rom_lookahead,
     )
