@@ -263,6 +263,34 @@ def test_watchdog_trips_within_timeout_plus_one_tick(make: Callable[..., Harness
     assert after and all(c is None for c in after)
 
 
+def test_realtime_watchdog_trips_at_the_first_tick_past_the_timeout(
+    make: Callable[..., Harness],
+) -> None:
+    """realtime: ticks are deadline slots, so the watchdog can be judged in ticks too. The
+    timeout is long (0.1 s) so that a loaded machine's late answers do not trip it early."""
+    timeout, stop_after = 0.1, 200
+    h = make(clock="realtime", command_timeout=timeout)
+    h.probe.answer = echo(0.0, until=stop_after)
+    h.configure_and_activate()
+
+    def faulted() -> list[int]:
+        with h.probe.lock:
+            return [m.tick for m in h.probe.samples["ankle"] if m.status & Status.FAULT_WATCHDOG]
+
+    assert wait_for(lambda: bool(faulted()), timeout=8.0)
+    assert h.hal.trigger_deactivate() == OK
+    core = h.hal._core
+    assert core is not None
+    newest = round(core.safety.newest_answer_time("ankle") / core.dt)  # tick last answered
+    ticks = h.probe.ticks()
+    first = ticks.index(faulted()[0])
+    judged, before = ticks[first - 1], ticks[first - 2]  # the step at `judged` tripped it
+    limit = round(timeout / core.dt)
+    assert judged - newest > limit  # stale when it tripped ...
+    assert before - newest <= limit  # ... and still fresh one published tick earlier
+    assert judged - newest == limit + 1 or judged - before > 1  # one tick late, or slots skipped
+
+
 def test_lockstep_timeout_latches_and_names_missing_joint(make: Callable[..., Harness]) -> None:
     h = make(lockstep_wait_timeout=0.2)
     h.probe.answer = lambda joint, tick: None if joint == "toe" and tick >= 5 else (1, 0.3, tick)

@@ -222,6 +222,11 @@ class SafetyLayer:
             "estops": self.estop.count,
         }
 
+    def newest_answer_time(self, joint: str) -> float:
+        """HAL time of the newest sample a valid command of `joint` answered (the activation
+        time before the first one; NaN before activation) [s]."""
+        return self._joints[joint].watchdog.newest
+
     def temperature(self, joint: str) -> float:
         return self._joints[joint].thermal.temperature
 

@@ -28,6 +28,11 @@ class Watchdog:
         if math.isnan(self._last) or answered_time > self._last:
             self._last = answered_time
 
+    @property
+    def newest(self) -> float:
+        """HAL time of the newest answered sample (or of arming) [s]; NaN before arming."""
+        return self._last
+
     def age(self, t: float) -> float:
         return math.inf if math.isnan(self._last) else t - self._last
 
