@@ -59,7 +59,7 @@ def _start(tmp: Path, chunk: int) -> subprocess.Popen:
 
 
 def _publish_stream(node, executor, proc: subprocess.Popen) -> list:
-    from exo_pantoe_control.common.qos import STATE_QOS
+    from exo_pantoe_control.common.qos import RECORDER_QOS as STATE_QOS  # no publisher-side drops
     from exo_pantoe_control.orchestration.lifecycle_client import LifecycleClient
     from exo_pantoe_msgs.msg import GaitPhase, SeaState
 

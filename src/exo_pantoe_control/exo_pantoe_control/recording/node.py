@@ -1,7 +1,10 @@
 """The `recorder` lifecycle node: raw subscriptions -> RecordingPipeline -> BagWriter.
 
 configure: validate parameters, create the bag directory (metadata.yaml with zero counts).
-activate: subscribe (raw, RECORDER_QOS) to every matching topic now and as they appear.
+activate: subscribe (raw, RECORDER_QOS) to every matching topic now and as they appear. The
+subscriptions live on a helper node, `recorder_tap`, that no executor spins: the pipeline's
+writer thread takes their messages in batches (10 topics at 1 kHz would swamp rclpy's
+executor with one wake-up and one callback per message).
 deactivate: unsubscribe and flush. cleanup / shutdown / SIGINT / SIGTERM: finalise the bag
 (summary, metadata.yaml with true counts, loss.yaml) and log the loss per topic.
 """
@@ -12,7 +15,9 @@ import importlib
 import time
 from typing import Any
 
+from rclpy.exceptions import InvalidHandle
 from rclpy.lifecycle import Node, State, TransitionCallbackReturn
+from rclpy.node import Node as PlainNode
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
 from exo_pantoe_control.common import node_main
@@ -44,6 +49,8 @@ class RecorderNode(Node):
         self._subs: dict[str, Any] = {}
         self._skipped: set[str] = set()
         self._timer: Any = None
+        self._tap: PlainNode | None = None
+        self._take_errors = 0
 
     # -- lifecycle ------------------------------------------------------------------------
     def on_configure(self, state: State) -> TransitionCallbackReturn:
@@ -112,10 +119,33 @@ class RecorderNode(Node):
                 self.get_logger().warning(f"{topic}: cannot record {types[0]}: {exc}")
                 self._skipped.add(topic)
                 continue
-            self._subs[topic] = self.create_subscription(
-                cls, topic, self._pipeline.callback(topic), self._qos_for(topic), raw=True
+            if self._tap is None:
+                self._tap = PlainNode(
+                    f"{RECORDER}_tap", context=self.context, start_parameter_services=False
+                )
+            sub = self._tap.create_subscription(
+                cls, topic, _never_called, self._qos_for(topic), raw=True
             )
+            self._subs[topic] = sub
+            self._pipeline.add_source(topic, self._taker(sub, cls))
             self.get_logger().info(f"recording {topic} [{types[0]}]")
+
+    def _taker(self, sub: Any, cls: Any) -> Any:
+        def take() -> tuple[bytes, int] | None:
+            try:
+                with sub.handle:
+                    got = sub.handle.take_message(cls, True)
+            except (RuntimeError, InvalidHandle) as exc:
+                # after shutdown the middleware is gone: nothing more to take (counted, logged)
+                self._take_errors += 1
+                if self._take_errors == 1:
+                    self.get_logger().warning(f"{sub.topic_name}: take failed: {exc}")
+                return None
+            if got is None:
+                return None
+            return got[0], int(got[1]["received_timestamp"])
+
+        return take
 
     def _qos_for(self, topic: str) -> QoSProfile:
         """RECORDER_QOS; transient-local when every publisher is latched (e.g. /exo/estop)."""
@@ -133,8 +163,12 @@ class RecorderNode(Node):
         if self._timer is not None:
             self.destroy_timer(self._timer)
             self._timer = None
-        for sub in self._subs.values():
-            self.destroy_subscription(sub)
+        if self._pipeline is not None:
+            self._pipeline._take_all()  # what DDS already holds goes into the bag
+            self._pipeline.remove_sources()
+        if self._tap is not None:
+            for sub in self._subs.values():
+                self._tap.destroy_subscription(sub)
         self._subs.clear()
         self._skipped.clear()
 
@@ -156,6 +190,13 @@ class RecorderNode(Node):
             log.info(line)
         if pipeline.error is not None:
             log.error(f"the bag writer failed: {pipeline.error!r}")
+        if self._tap is not None:
+            self._tap.destroy_node()
+            self._tap = None
+
+
+def _never_called(_msg: Any) -> None:
+    """The tap node is never spun: messages are taken by the pipeline thread."""
 
 
 def main() -> None:

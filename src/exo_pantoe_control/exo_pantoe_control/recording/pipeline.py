@@ -1,8 +1,10 @@
-"""The recorder's write path, apart from rclpy: callbacks append, one thread writes.
+"""The recorder's write path, apart from rclpy: one thread takes messages and writes them.
 
-A DDS callback must return at once (6 topics at 1 kHz from Python), so it only appends the raw
-bytes and the receive time to a deque (atomic under the GIL); a writer thread drains the deque
-into the BagWriter in batches. The log time of each message is its header stamp (the HAL clock
+10 topics at 1 kHz is too much for rclpy's executor (one wait-set rebuild per wake-up, one
+callback per message). So the node hands this pipeline a `take` function per topic (a raw
+`take_message` on a subscription that no executor waits on), and the writer thread drains
+every topic in turn, in batches, straight into the BagWriter; `callback()` (append to a deque)
+remains for sources that push. The log time of each message is its header stamp (the HAL clock
 of the sample; sim time in lockstep), so two identical lockstep runs give identical log times;
 a message with no stamp (std_msgs/Bool on /exo/estop) gets the newest stamp seen on any topic.
 `log_time="receive"` uses the receive time instead (what rosbag2 does).
@@ -36,12 +38,22 @@ class RecordingPipeline:
         self._thread: threading.Thread | None = None
         self.error: BaseException | None = None
         self.max_queue = 0
+        self._sources: dict[str, Callable[[], tuple[bytes, int] | None]] = {}
 
     def add_topic(self, topic: str, type_name: str, definition: str) -> None:
         fields = first_fields(definition)
         with self._lock:
             self.writer.add_topic(topic, type_name)
             self._stamped[topic] = bool(fields) and fields[0][0] in STAMPED_FIRST_FIELDS
+
+    def add_source(self, topic: str, take: Callable[[], tuple[bytes, int] | None]) -> None:
+        """Poll `take()` (-> (CDR bytes, receive time ns) or None when empty) for `topic`."""
+        with self._lock:
+            self._sources[topic] = take
+
+    def remove_sources(self) -> None:
+        with self._lock:
+            self._sources.clear()
 
     def callback(self, topic: str) -> Callable[[Any], None]:
         queue = self._queue
@@ -80,14 +92,27 @@ class RecordingPipeline:
             raise
 
     def _drain(self) -> int:
+        n = self._take_all()
         queue = self._queue
-        n = 0
         self.max_queue = max(self.max_queue, len(queue))
         with self._lock:  # in batches, so that a new topic is not kept waiting behind a burst
-            while queue and n < 2000:
+            while queue and n < 4000:
                 topic, data, recv = queue.popleft()
                 self._write(topic, bytes(data), recv)
                 n += 1
+        return n
+
+    def _take_all(self, batch: int = 500) -> int:
+        """Up to `batch` messages from each source (so no topic starves the others)."""
+        n = 0
+        with self._lock:
+            for topic, take in self._sources.items():
+                for _ in range(batch):
+                    got = take()
+                    if got is None:
+                        break
+                    self._write(topic, got[0], got[1])
+                    n += 1
         return n
 
     def _write(self, topic: str, data: bytes, recv: int) -> None:
