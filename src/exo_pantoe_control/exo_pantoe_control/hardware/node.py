@@ -287,6 +287,13 @@ class HardwareNode(Node):
         self._release()
         return SUCCESS
 
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """A transition callback raised: open the circuits and release the backend; the node
+        goes back to unconfigured."""
+        self.get_logger().error(f"error processing from {state.label}: motors open-circuited")
+        self._release()
+        return SUCCESS
+
     def finalize(self) -> None:
         """Called by common.node_main on exit: open circuit, release the backend."""
         self._release()
