@@ -90,6 +90,11 @@ def cross_check(values: Mapping[str, Any]) -> list[str]:
     expected = list(values.get("expected_commands", []))
     if len(set(expected)) != len(expected):
         errors.append(f"expected_commands: {expected!r} names a joint twice")
+    if values.get("clock") == "lockstep" and not expected:
+        errors.append(
+            "expected_commands: empty in lockstep, where only answers step the HAL; "
+            f"name at least one of {', '.join(JOINTS)}"
+        )
     pose = values.get("calibration_pose", [0.0, 0.0])
     if len(pose) != len(JOINTS) or not all(
         isinstance(a, int | float) and not isinstance(a, bool) for a in pose
