@@ -115,7 +115,7 @@ def from_device(
     description: Any,
     *,
     rom_margin: float = math.radians(1.0),
-    rom_lookahead: float = 0.03,
+    rom_lookahead: float = 0.0,
     ambient_temperature: float = ZERO_CELSIUS + 25.0,
     derate_band: float = 25.0,
     reject_factor: float = 2.0,
@@ -123,7 +123,9 @@ def from_device(
     """The limits of one joint from its `exo_pantoe_control.device.JointDescription`.
 
     rom_margin: cut current driving past a ROM end this close to it [rad]; rom_lookahead: and
-    when the joint will be that close within this time at its present speed [s]; derate_band: the
+    when the joint will be that close within this time at its present speed [s] (off by default:
+    30 ms cut the active toe's push-off, 775 ticks in 20 strides of nominal walking, as the toe
+    returns flat at 5 rad/s); derate_band: the
     thermal derating starts this many kelvin below the winding maximum; reject_factor: a
     set-point above this many peak currents is garbage, not a request to clip.
     """
