@@ -32,6 +32,9 @@ import yaml  # noqa: E402
 
 SECONDS = float(os.environ.get("EXO_BENCH_RECORDING_SECONDS", "60"))
 RATE = 1000.0
+# Publisher history depth: the stack's STATE_QOS unless overridden (to tell publisher-side
+# drops, when the recorder is descheduled longer than depth/RATE, from recorder loss).
+DEPTH = int(os.environ.get("EXO_BENCH_RECORDING_DEPTH", "0"))
 RECORDER = ROOT / "install/exo_pantoe_control/lib/exo_pantoe_control/recorder"
 
 
@@ -113,6 +116,7 @@ def main() -> dict[str, float]:
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rclpy.node import Node
+    from rclpy.qos import QoSProfile
     from std_msgs.msg import Bool
 
     from exo_pantoe_control.common.qos import DIAGNOSTICS_QOS, LATCHED_QOS, STATE_QOS
@@ -153,7 +157,10 @@ def main() -> dict[str, float]:
         msgs = _messages()
         for m in msgs.values():
             tick_seq[id(m)] = 0
-        pubs = {t: node.create_publisher(type(m), t, STATE_QOS) for t, m in msgs.items()}
+        qos = STATE_QOS
+        if DEPTH:
+            qos = QoSProfile(depth=DEPTH, reliability=qos.reliability, durability=qos.durability)
+        pubs = {t: node.create_publisher(type(m), t, qos) for t, m in msgs.items()}
         diag = node.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         estop = node.create_publisher(Bool, "/exo/estop", LATCHED_QOS)
         estop.publish(Bool(data=False))
@@ -227,6 +234,12 @@ def main() -> dict[str, float]:
             f"{baseline / need:>8.1f}"
         )
         print(f"{'recorder CPU [s per s recorded]':34s}{cpu / wall:>12.2f}")
+        lossy = {
+            t: v.get("lost", 0) + v.get("lost_before_first", 0)
+            for t, v in loss["topics"].items()
+            if v.get("lost", 0) + v.get("lost_before_first", 0)
+        }
+        print(f"publisher history depth {qos.depth}; lost per topic: {lossy or 'none'}")
         print(
             f"lost: {lost} (seq gaps {seq_lost}, short at the end {short - seq_lost}); "
             f"goal zero: {'met' if lost == 0 else 'NOT met'}"

@@ -119,6 +119,15 @@ def test_sigint_gives_complete_bag(tmp_path: Path, ros) -> None:
     assert loss["topics"]["/exo/gait_phase"]["received"] == N
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert info["message_count"] == 2 * N
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:  # a tool that knows nothing of this project
+        seqs = [
+            reader.deserialize(raw, c.msgtype).seq
+            for c, _t, raw in reader.messages()
+            if c.topic == "/exo/gait_phase"
+        ]
+    assert seqs == list(range(N))
 
 
 def test_sigkill_then_repair(tmp_path: Path, ros) -> None:

@@ -112,3 +112,21 @@ def test_writer_refuses_bad_use(tmp_path: Path) -> None:
     w.close()
     with pytest.raises(WriterError, match="exists"):
         BagWriter(tmp_path / "c", {})
+
+
+def test_content_digest_ignores_chunking_and_compression(tmp_path: Path) -> None:
+    from exo_pantoe_control.recording import content_digest
+
+    items = stream(50)
+    for name, comp, chunk in (("a", "lz4", 2048), ("b", "zstd", 1 << 20), ("c", "none", 4096)):
+        with BagWriter(tmp_path / name, TOPICS, compression=comp, chunk_size=chunk) as w:
+            for topic, _m, data, log in items:
+                w.write(topic, data, log, publish_time_ns=12345 if name == "b" else None)
+    a, b, c = (content_digest(tmp_path / n) for n in "abc")
+    assert a == b == c
+    with BagWriter(tmp_path / "d", TOPICS, compression="lz4") as w:
+        for topic, _m, data, log in items:
+            w.write(topic, data, log + (1 if topic == "/exo/gait_phase" else 0))
+    d = content_digest(tmp_path / "d")
+    assert d["/exo/gait_phase"] != a["/exo/gait_phase"]
+    assert d["/exo/foot_sensors"] == a["/exo/foot_sensors"]

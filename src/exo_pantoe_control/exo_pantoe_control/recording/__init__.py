@@ -13,7 +13,7 @@ from .errors import (
     TruncatedBagError,
     WriterError,
 )
-from .info import BagInfo, bag_info
+from .info import BagInfo, bag_info, content_digest
 from .loss import LossCounter
 from .reader import Bag, RawBlock
 from .repair import RepairResult, repair
@@ -35,6 +35,7 @@ __all__ = [
     "TruncatedBagError",
     "WriterError",
     "bag_info",
+    "content_digest",
     "decode",
     "layout_of",
     "message_definition",

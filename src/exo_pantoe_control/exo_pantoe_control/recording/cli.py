@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from .errors import BagError
-from .info import bag_info, format_info
+from .info import bag_info, content_digest, format_info
 from .repair import repair
 
 
@@ -15,6 +15,9 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     i = sub.add_parser("info", help="topics, counts, duration, provenance and loss of a bag")
     i.add_argument("bag", help="rosbag2 directory (or .mcap file)")
+    i.add_argument(
+        "--digest", action="store_true", help="also a content hash per topic (log time + bytes)"
+    )
     r = sub.add_parser(
         "repair", help="rebuild the MCAP index/summary and metadata.yaml after a crash"
     )
@@ -30,6 +33,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "info":
             print(format_info(bag_info(args.bag)))
+            if args.digest:
+                for topic, digest in content_digest(args.bag).items():
+                    print(f"  {digest}  {topic}")
         else:
             res = repair(args.bag, keep_backup=not args.no_backup)
             if res.was_complete:

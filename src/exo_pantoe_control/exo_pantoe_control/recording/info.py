@@ -88,3 +88,24 @@ def format_info(info: BagInfo) -> str:
         skipped = f"{loss.ticks_skipped:>13}" if loss and loss.has_tick else f"{'-':>13}"
         lines.append(f"{topic:<{width}}  {info.counts[topic]:>9}  {lost}  {skipped}  {type_name}")
     return "\n".join(lines)
+
+
+def content_digest(path: str | Path) -> dict[str, str]:
+    """Per topic, a SHA-256 over (log time, CDR bytes) of every message in file order.
+
+    Two bags with equal digests hold the same messages with the same log times, whatever
+    their chunking, compression or receive times (what two identical lockstep runs give)."""
+    import hashlib
+
+    out: dict[str, str] = {}
+    with Bag(path) as bag:
+        for topic in sorted(bag.topics):
+            h = hashlib.sha256()
+            for b in bag.raw(topic):
+                for start, length, log in zip(
+                    b.starts.tolist(), b.lengths.tolist(), b.log_times.tolist(), strict=True
+                ):
+                    h.update(log.to_bytes(8, "little", signed=True))
+                    h.update(b.buf[start : start + length].tobytes())
+            out[topic] = h.hexdigest()
+    return out
