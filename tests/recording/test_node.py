@@ -123,7 +123,7 @@ def test_sigint_gives_complete_bag(tmp_path: Path, ros) -> None:
 
     with AnyReader([bag]) as reader:  # a tool that knows nothing of this project
         seqs = [
-            reader.deserialize(raw, c.msgtype).seq
+            getattr(reader.deserialize(raw, c.msgtype), "seq")  # noqa: B009 - typed object
             for c, _t, raw in reader.messages()
             if c.topic == "/exo/gait_phase"
         ]
