@@ -229,3 +229,41 @@ def test_garbage_never_raises_and_outputs_stay_valid(rows, sensor_set):
         assert out.phase in Phase
         assert (out.phase is Phase.UNKNOWN) == bool(out.reason)
         assert math.isnan(out.cycle_percent) or 0.0 <= out.cycle_percent <= 100.0
+
+
+def test_heel_sensor_dropping_out_mid_run_and_coming_back():
+    walk = syn.walk(strides=12, noise_bw=0.01, seed=8)
+    hs = [t for e, t in walk.truth if e is Event.HS]
+    lo, hi = hs[4] - 0.1, hs[8] - 0.1  # strides 5..8 with a dead heel sensor (reads ~0)
+    samples = [replace(s, heel=0.0) if lo <= s.time < hi else s for s in walk.samples]
+    det, outs, events = run(samples)
+    sc = score(events, walk.truth, window=0.2)
+    for ev, s in sc.items():
+        assert (s.missed, s.false) == (0, 0), (ev, s.summary())
+    assert det.counts.fallbacks.get("ff_without_heel", 0) == 4
+    assert all(o.phase is not Phase.UNKNOWN for o in outs if o.time > hs[0] + 0.01)
+    # once the heel is back, HO is measured again (no cycle fallback after it returns)
+    late = [e for e in events if e.time > hi + 1.2 and e.event is Event.HO]
+    assert late
+    assert all(e.fallback == "" for e in late)
+
+
+@given(
+    st.lists(
+        st.tuples(st.floats(0.0, 0.01), finite, finite, finite, finite),
+        min_size=1,
+        max_size=100,
+    )
+)
+def test_recovers_after_any_garbage(rows):
+    det = GaitPhaseDetector(DetectorParams(body_mass=70.0))
+    t = 0.0
+    for dt, h, f, to, a in rows:
+        t += dt
+        det.update(DetectorInput(time=t, heel=h, forefoot=f, toe=to, ankle_angle=a))
+    walk = syn.walk(strides=3, noise_bw=0.01, seed=1)
+    start = t + 1.0
+    outs = [det.update(replace(s, time=start + s.time)) for s in walk.samples]
+    assert outs[-1].phase is not Phase.UNKNOWN
+    hs = [o for o in outs if o.event_now is Event.HS]
+    assert len(hs) >= 2

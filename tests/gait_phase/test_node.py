@@ -218,6 +218,9 @@ def test_realtime_publishes_changes_and_heartbeats(rig_factory):
     assert max(b - a for a, b in itertools.pairwise(ticks)) <= 10
     changed_ticks = {o.tick for o in outs if o.changed}
     assert changed_ticks <= set(ticks)
+    # live == core: every published phase equals the core's output for that tick
+    by_tick = {o.tick: out_key(o) for o in outs}
+    assert [msg_key(m) for m in phases] == [by_tick[m.tick] for m in phases]
     assert expected_changes >= 12
     assert rig.diags, "no /diagnostics"
     values = {kv.key: kv.value for kv in rig.diags[-1].status[0].values}

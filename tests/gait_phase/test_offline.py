@@ -139,3 +139,31 @@ def test_pairer_waits_for_both_streams_and_drops_incomplete_ticks():
     assert p.foot(1, 0.001, (0.0, 0.0, 0.0, 0.0)) is None  # too late
     assert p.late == 1
     assert p.joint("toe", 3, 0.0) is None  # not a paired stream here
+
+
+def test_params_file_and_detail_columns(tmp_path):
+    walk = syn.walk(strides=3, noise_bw=0.01)
+    src = tmp_path / "in.csv"
+    write_csv(src, walk.samples, ("heel_n", "forefoot_n", "toe_n"))
+    yaml_file = tmp_path / "p.yaml"
+    yaml_file.write_text(
+        "gait_phase_detector:\n  ros__parameters:\n    clock: lockstep\n    body_mass: 70.0\n"
+        "    contact_on_bw: 0.06\n"
+    )
+    out = tmp_path / "ev.csv"
+    assert cli.main([str(src), "--params", str(yaml_file), "--detail", "-o", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    assert lines[0] == "time_s,event,stride,detected_time_s,fallback"
+    rows = [line.split(",") for line in lines[1:]]
+    assert all(float(r[3]) >= float(r[0]) for r in rows)
+    want = core_events(walk.samples, body_mass=70.0, contact_on_bw=0.06)
+    assert [(round(float(r[0]), 6), r[1], int(r[2])) for r in rows] == want
+
+
+def test_params_file_with_a_bad_value_is_refused(tmp_path, capsys):
+    src = tmp_path / "in.csv"
+    src.write_text("time_s,heel_n,forefoot_n\n0.0,0,0\n")
+    yaml_file = tmp_path / "p.yaml"
+    yaml_file.write_text("gait_phase_detector:\n  ros__parameters:\n    heel_off_bw: 0.9\n")
+    assert cli.main([str(src), "--params", str(yaml_file)]) == 2
+    assert "heel_off_bw: 0.9 is outside the allowed range" in capsys.readouterr().err
