@@ -141,7 +141,6 @@ class GaitPhaseDetector:
         self._heel_seen = False  # the heel sensor loaded during this stance
         self._valley_reset(NAN)
         self._ankle_peak = -math.inf
-        self._ankle_peak_t = NAN
 
     # ---- public ------------------------------------------------------------------------
     @property
@@ -309,7 +308,6 @@ class GaitPhaseDetector:
         self._heel_seen = self._heel.state
         self._valley_reset(stamp)
         self._ankle_peak = -math.inf
-        self._ankle_peak_t = stamp
         self._emit(Event.HS, stamp, t, fallback)
 
     def _foot_flat(self, stamp: float, t: float, fallback: str) -> None:
@@ -413,7 +411,6 @@ class GaitPhaseDetector:
             return
         if self.phase is Phase.LOADING and a > self._ankle_peak:
             self._ankle_peak = a
-            self._ankle_peak_t = t
 
     def _ankle_peak_confirmed(self) -> bool:
         a = self._ankle.value
