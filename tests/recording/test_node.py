@@ -92,7 +92,8 @@ def _publish_stream(node, executor, proc: subprocess.Popen) -> list:
     return list(pubs)
 
 
-def test_sigint_gives_complete_bag(tmp_path: Path, ros) -> None:
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_gives_complete_bag(tmp_path: Path, ros, sig: signal.Signals) -> None:
     from exo_pantoe_control.recording import Bag, decode, layout_of
 
     node, executor = ros
@@ -100,7 +101,7 @@ def test_sigint_gives_complete_bag(tmp_path: Path, ros) -> None:
     try:
         _publish_stream(node, executor, proc)
         time.sleep(0.3)
-        os.killpg(proc.pid, signal.SIGINT)
+        os.killpg(proc.pid, sig)
         out, _ = proc.communicate(timeout=10)
     finally:
         if proc.poll() is None:
@@ -145,6 +146,9 @@ def test_sigkill_then_repair(tmp_path: Path, ros) -> None:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
     bag = tmp_path / "bag"
+    crashed = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    names = {t["topic_metadata"]["name"] for t in crashed["topics_with_message_count"]}
+    assert names == {"/exo/ankle/sea_state", "/exo/gait_phase"}  # kept current while recording
     with pytest.raises(TruncatedBagError):
         Bag(bag)
     assert bag_cli(["repair", str(bag)]) == 0

@@ -113,9 +113,11 @@ class BagWriter:
         self.closed = False
         if self.provenance:
             self._mcap.add_metadata(PROVENANCE_RECORD, md.custom_data(self.provenance))
+        self._started = False
         for topic, type_name in (topics or {}).items():
             self.add_topic(topic, type_name)
         self._write_metadata()
+        self._started = True
 
     # -- topics ---------------------------------------------------------------------------
     def add_topic(self, topic: str, type_name: str) -> None:
@@ -144,6 +146,8 @@ class BagWriter:
         )
         self._topics[topic] = info
         self.loss.add_topic(topic, definition)
+        if self._started:  # keep the topic list on disk current (a crash then still names it)
+            self._write_metadata()
 
     @property
     def topics(self) -> dict[str, str]:
