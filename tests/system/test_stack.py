@@ -120,7 +120,9 @@ def test_same_seed_same_samples_and_fast_mode_agrees(tmp_path: Path) -> None:
         assert proc.returncode == 0, proc.stdout + proc.stderr
         runs.append(read_raw(_bag_of(proc)))
     first, second, fast = runs
-    for topic in [*SAMPLE_TOPICS, "/exo/sim/ground_truth"]:
+    # Fast mode records everything but the nodes' /diagnostics (wall-clock statistics).
+    assert set(first) - set(fast) == {"/diagnostics"}
+    for topic in sorted(set(fast)):
         assert first[topic], f"{topic}: empty"
         n = min(len(first[topic]), len(second[topic]), len(fast[topic]))
         assert n > 2500, f"{topic}: only {n} samples"

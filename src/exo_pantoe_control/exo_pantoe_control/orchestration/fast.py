@@ -28,10 +28,13 @@ from ..impedance.node import command_msg, phase_from_msg, sample_from_msg, state
 from ..recording.writer import BagWriter
 from .compose import compose
 from .errors import OrchestrationError
+from .padding import PaddingZeroer
 from .progress import ProgressBar
 from .run import fixed_parameters, run_dir_of
 from .scenario import Scenario, node_parameters
 from .stack import StackResult, git_commit, walked_strides
+
+_ZEROER = PaddingZeroer()
 
 TYPES = {
     topics.SEA_STATE["ankle"]: "exo_pantoe_msgs/msg/SeaState",
@@ -58,7 +61,7 @@ class _Topic:
         if self.counted:
             msg.seq = self.count
         self.count += 1
-        self.writer.write(self.topic, serialize_message(msg), log_ns)
+        self.writer.write(self.topic, _ZEROER.zero(msg, serialize_message(msg)), log_ns)
 
 
 def run_fast(scenario: Scenario, bag: Path) -> StackResult:
