@@ -6,7 +6,13 @@ import threading
 
 import pytest
 
-from exo_pantoe_control.hardware.loop import DeadlineLoop, Histogram, LoopStats, percentile
+from exo_pantoe_control.hardware.loop import (
+    DeadlineLoop,
+    Histogram,
+    LoopStats,
+    LoopThread,
+    percentile,
+)
 
 PERIOD = 1_000_000
 
@@ -93,3 +99,19 @@ def test_stats_and_percentile() -> None:
 def test_bad_period_refused() -> None:
     with pytest.raises(ValueError, match="period_ns"):
         DeadlineLoop(0, lambda s, d: None)
+
+
+# The thread re-raises after the callback (so its traceback is printed): expected here.
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnhandledThreadExceptionWarning")
+def test_loop_thread_keeps_the_error_and_calls_back() -> None:
+    seen: list[BaseException] = []
+
+    def body(slot: int, deadline: int) -> None:
+        if slot == 3:
+            raise RuntimeError("driver gone")
+
+    thread = LoopThread(DeadlineLoop(PERIOD, body), on_error=seen.append)
+    thread.start()
+    thread._thread.join(timeout=5.0)  # it ends by itself, with the error
+    assert isinstance(thread.error, RuntimeError)
+    assert seen == [thread.error]

@@ -13,6 +13,8 @@ until the time left before `deadline - spin_ns` is used up.
 
 from __future__ import annotations
 
+import os
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterable
@@ -158,3 +160,50 @@ class DeadlineLoop:
             prev_slot = slot
             slot += 1
             deadline += period
+
+
+class LoopThread:
+    """Runs a DeadlineLoop in a thread of its own, optionally at SCHED_FIFO `priority`, and
+    keeps the exception that ended it (after calling `on_error` with it)."""
+
+    def __init__(
+        self,
+        loop: DeadlineLoop,
+        *,
+        priority: int = 0,
+        on_error: Callable[[BaseException], None] | None = None,
+        warn: Callable[[str], None] | None = None,
+        name: str = "hal_loop",
+    ) -> None:
+        self.loop = loop
+        self.priority = priority
+        self.on_error = on_error
+        self.warn = warn
+        self.error: BaseException | None = None
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._main, name=name, daemon=True)
+
+    def start(self) -> None:
+        # Python hands the GIL over every 5 ms by default: far too coarse for a 1 ms loop.
+        sys.setswitchinterval(min(sys.getswitchinterval(), 0.0002))
+        self._thread.start()
+
+    def stop(self, timeout: float = 2.0) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=timeout)
+
+    def _main(self) -> None:
+        if self.priority > 0:
+            try:
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.priority))
+            except OSError as exc:  # PermissionError without CAP_SYS_NICE
+                if self.warn is not None:
+                    self.warn(f"realtime_priority {self.priority}: not granted ({exc})")
+        try:
+            self.loop.run(self._stop)
+        except Exception as exc:
+            self.error = exc
+            if self.on_error is not None:
+                self.on_error(exc)
+            raise

@@ -12,8 +12,6 @@ three ways to run it"; docs/hardware.md).
 from __future__ import annotations
 
 import math
-import os
-import sys
 import threading
 import time
 from collections.abc import Callable
@@ -43,18 +41,17 @@ from exo_pantoe_control.common.qos import (
     STATE_QOS,
 )
 from exo_pantoe_control.device import DEVICE, DeviceError
-from exo_pantoe_control.hardware import convert
+from exo_pantoe_control.hardware import convert, diagnostics
 from exo_pantoe_control.hardware.backend import JOINTS, Backend, BackendError, load_backend
 from exo_pantoe_control.hardware.calibration import Calibration
 from exo_pantoe_control.hardware.core import HalCommand, HalCore
 from exo_pantoe_control.hardware.errors import CalibrationError
-from exo_pantoe_control.hardware.loop import DeadlineLoop, Histogram
+from exo_pantoe_control.hardware.loop import DeadlineLoop, Histogram, LoopThread
 from exo_pantoe_control.hardware.params import SPECS, cross_check
-from exo_pantoe_control.safety import LATCHED_FAULTS, ResetRefusedError, Status
+from exo_pantoe_control.safety import ResetRefusedError, Status
 from exo_pantoe_msgs.msg import FootSensors, MotorCommand, SeaState, SimGroundTruth
 
 BackendFactory = Callable[[str], Backend]
-_OK, _WARN, _ERROR = 0, 1, 2
 _POLL_S = 0.0002  # realtime: between ticks, look for commands this often [s]
 
 
@@ -121,10 +118,7 @@ class HardwareNode(Node):
         self._published_at: dict[int, int] = {}
         self._latency = Histogram(bin_ns=50_000, bins=2_000)  # publish -> command receipt
         self._misses: dict[str, int] = {}
-        self._loop: DeadlineLoop | None = None
-        self._loop_thread: threading.Thread | None = None
-        self._loop_stop = threading.Event()
-        self._loop_error: BaseException | None = None
+        self._loop: LoopThread | None = None
         self._prev_slot = -1
 
         self.create_subscription(Bool, topics.ESTOP, self._on_estop_topic, LATCHED_QOS)
@@ -374,42 +368,32 @@ class HardwareNode(Node):
 
     # ---- realtime loop ---------------------------------------------------------------------
     def _start_loop(self, core: HalCore) -> None:
-        self._loop_stop.clear()
         self._prev_slot = -1
 
         def take_commands(budget: float) -> None:
             self._take_commands()
             time.sleep(min(budget, _POLL_S))
 
-        self._loop = DeadlineLoop(
+        loop = DeadlineLoop(
             core.period_ns,
             self._rt_tick,
             sleep=take_commands,
             spin_ns=int(self._values["spin_us"]) * 1000,
         )
-        self._loop_thread = threading.Thread(target=self._rt_main, name="hal_loop", daemon=True)
-        # Python hands the GIL over every 5 ms by default: far too coarse for a 1 ms loop.
-        sys.setswitchinterval(min(sys.getswitchinterval(), 0.0002))
-        self._loop_thread.start()
+        self._loop = LoopThread(
+            loop,
+            priority=int(self._values["realtime_priority"]),
+            on_error=self._loop_died,
+            warn=self.get_logger().warning,
+        )
+        self._loop.start()
 
-    def _rt_main(self) -> None:
-        prio = int(self._values["realtime_priority"])
-        if prio > 0:
-            try:
-                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(prio))
-            except (PermissionError, OSError) as exc:
-                self.get_logger().warning(f"realtime_priority {prio}: not granted ({exc})")
-        assert self._loop is not None
-        try:
-            self._loop.run(self._loop_stop)
-        except Exception as exc:
-            self._loop_error = exc
-            self.get_logger().fatal(f"realtime loop died: {exc!r}; motors open-circuited")
-            with self._lock:
-                if self._core is not None:
-                    self._core.safety.disable()
-                    self._core.write_open_circuit()
-            raise
+    def _loop_died(self, exc: BaseException) -> None:
+        self.get_logger().fatal(f"realtime loop died: {exc!r}; motors open-circuited")
+        with self._lock:
+            if self._core is not None:
+                self._core.safety.disable()
+                self._core.write_open_circuit()
 
     def _take_commands(self) -> None:
         """realtime: drain the command subscriptions (in the loop thread)."""
@@ -444,15 +428,12 @@ class HardwareNode(Node):
             self._publish(samples)
 
     def _stop_loop(self) -> None:
-        thread = self._loop_thread
-        if thread is not None:
-            self._loop_stop.set()
-            thread.join(timeout=2.0)
-            self._loop_thread = None
+        if self._loop is not None:
+            self._loop.stop()
 
     def loop_stats(self) -> dict[str, float]:
         """Timing of the realtime loop (empty before the first activation in realtime)."""
-        return {} if self._loop is None else self._loop.stats.summary()
+        return {} if self._loop is None else self._loop.loop.stats.summary()
 
     # ---- e-stop, reset, calibrate ------------------------------------------------------------
     def _on_estop_topic(self, msg: Bool) -> None:
@@ -542,81 +523,43 @@ class HardwareNode(Node):
             stamp = core.last.stamp_ns if core.last is not None else 0
         self._diag_pub.publish(convert.diagnostics(stamp, statuses))
 
-    def _diagnostic_statuses(self, core: HalCore) -> list[tuple[str, int, str, dict[str, object]]]:
-        out: list[tuple[str, int, str, dict[str, object]]] = []
-        loop: dict[str, object] = {
-            "clock": self._mode.value,
-            "backend": self._values["backend"],
-            "active": self._active,
-            "tick": core.tick,
-            "rate_hz_requested": self._values["rate_hz"],
-            # The orchestrator's progress bar and stop condition read these two.
-            "sim_time": core.time_of(core.tick),
-        }
-        truth = core.last.ground_truth if core.last is not None else None
-        if truth is not None:
-            loop["stride"] = truth.stride
-        latched = [
-            f"{j}: {(core.safety.status(j) & LATCHED_FAULTS).name}"
-            for j in JOINTS
-            if core.safety.status(j) & LATCHED_FAULTS
-        ]
-        loop["fault"] = "; ".join(latched) or "none"
-        level, message = _OK, "running" if self._active else "inactive"
+    def _diagnostic_statuses(self, core: HalCore) -> list[diagnostics.StatusEntry]:
+        figures: dict[str, object] = {}
+        level, message = diagnostics.OK, ""
         if self._mode is ClockMode.REALTIME:
-            loop.update(self.loop_stats())
-            loop["latency_p50_ms"] = self._latency.percentile(50) * 1e-6
-            loop["latency_p99_ms"] = self._latency.percentile(99) * 1e-6
+            figures.update(self.loop_stats())
+            figures["latency_p50_ms"] = self._latency.percentile(50) * 1e-6
+            figures["latency_p99_ms"] = self._latency.percentile(99) * 1e-6
             for j, n in self._misses.items():
-                loop[f"misses_{j}"] = n
-            if self._loop_error is not None:
-                level, message = _ERROR, f"realtime loop died: {self._loop_error!r}"
+                figures[f"misses_{j}"] = n
+            if self._loop is not None and self._loop.error is not None:
+                level = diagnostics.ERROR
+                message = f"realtime loop died: {self._loop.error!r}"
         else:
             elapsed = time.monotonic() - self._lockstep_started
-            loop["achieved_rate_hz"] = self._lockstep_ticks / elapsed if elapsed > 0 else math.nan
-            loop["stopped"] = self._stopped
-            if self._stopped:
-                level, message = _ERROR, "lockstep stopped: an answer did not come in time"
-        out.append((f"{topics.HARDWARE_NODE}: loop", level, message, loop))
-
-        frozen = core.feedback_frozen
-        out.append(
-            (
-                f"{topics.HARDWARE_NODE}: backend",
-                _ERROR if frozen else _OK,
-                "feedback frozen: the backend's readings stopped updating" if frozen else "ok",
-                {"backend": self._values["backend"], "feedback_frozen": frozen},
+            figures["achieved_rate_hz"] = (
+                self._lockstep_ticks / elapsed if elapsed > 0 else math.nan
             )
-        )
-        reasons = core.safety.fault_reasons()
-        for j in JOINTS:
-            bits = core.safety.status(j)
-            if core.last is not None:
-                bits = Status(core.last.joints[j].status)
-            faults = bits & LATCHED_FAULTS
-            names = [b.name for b in Status if bits & b and b.name]
-            values: dict[str, object] = {"status": "|".join(names) or "0", "status_bits": int(bits)}
-            values.update(core.safety.counters(j))
-            values["winding_temperature_model_K"] = core.safety.temperature(j)
-            values["current_limit_A"] = core.safety.current_limit(j)
-            for fault, why in reasons.get(j, {}).items():
-                values[f"reason_{fault}"] = why
-            if faults:
-                level = _ERROR
-                message = "latched: " + ", ".join(b.name or "" for b in Status if faults & b)
-            elif bits & (Status.FEEDBACK_FROZEN | Status.NOT_CALIBRATED):
-                level, message = (
-                    _WARN,
-                    ", ".join(
-                        b.name or ""
-                        for b in (Status.FEEDBACK_FROZEN, Status.NOT_CALIBRATED)
-                        if bits & b
-                    ),
-                )
-            else:
-                level, message = _OK, "ok"
-            out.append((f"{topics.HARDWARE_NODE}: {j}", level, message, values))
-        return out
+            figures["stopped"] = self._stopped
+            if self._stopped:
+                level = diagnostics.ERROR
+                message = "lockstep stopped: an answer did not come in time"
+        node, backend = topics.HARDWARE_NODE, self._values["backend"]
+        return [
+            diagnostics.loop_status(
+                core,
+                node=node,
+                clock=self._mode.value,
+                backend=backend,
+                active=self._active,
+                rate_hz=self._values["rate_hz"],
+                figures=figures,
+                level=level,
+                message=message,
+            ),
+            diagnostics.backend_status(core, node=node, backend=backend),
+            *diagnostics.joint_statuses(core, node=node),
+        ]
 
 
 def main() -> None:
