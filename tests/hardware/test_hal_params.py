@@ -44,3 +44,13 @@ def test_bad_values_are_named(changes: dict[str, Any], name: str) -> None:
 
 def test_no_expected_commands_is_fine_in_realtime() -> None:
     assert errors(expected_commands=[], clock="realtime") == []
+
+
+def test_params_file_lists_every_parameter_with_its_default() -> None:
+    from pathlib import Path
+
+    import yaml
+
+    path = Path(__file__).resolve().parents[2] / "src/exo_pantoe_control/params/hardware_node.yaml"
+    values = yaml.safe_load(path.read_text())["hardware_node"]["ros__parameters"]
+    assert values == DEFAULTS
