@@ -94,6 +94,16 @@ def test_real_message_class() -> None:
     assert yaml.safe_load(to_yaml(plain))["velocity"] == []
 
 
+def test_single_byte_field_is_a_number() -> None:
+    pytest.importorskip("diagnostic_msgs.msg")
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+    msg = DiagnosticArray(status=[DiagnosticStatus(level=DiagnosticStatus.ERROR, name="loop")])
+    plain = to_plain(msg)
+    assert plain["status"][0]["level"] == 2
+    assert "- level: 2" in to_yaml(plain).splitlines()
+
+
 @pytest.mark.parametrize(
     ("path", "expected"),
     [

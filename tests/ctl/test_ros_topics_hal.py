@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import time
+from collections.abc import Callable
 
 import pytest
 import yaml
@@ -115,25 +116,41 @@ def test_hal_missing_on_another_domain(capsys: pytest.CaptureFixture[str]) -> No
     assert f"no node /hardware_node in the graph within 0.5 s (ROS_DOMAIN_ID={other};" in err
 
 
+def _wait_until(predicate: Callable[[], bool], timeout: float = 5.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while not predicate() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return predicate()
+
+
 def test_estop_topic_and_release(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
     with fake_stack("hardware_node") as stack:
         hal = stack.nodes["hardware_node"]
         assert ctl("estop", "--topic") == 0
         assert "published True (e-stop) to 1 subscriber(s)" in capsys.readouterr().out
+        # The HAL's e-stop reader keeps only the newest sample (latched QoS, depth 1): let it
+        # take the True before the release replaces it.
+        assert _wait_until(lambda: hal.estops == [True])
         assert ctl("estop", "--release") == 0
         out = capsys.readouterr().out
         assert "published False (release)" in out
         assert "reset-fault" in out
-        deadline = time.monotonic() + 5.0
-        while hal.estops != [True, False] and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert hal.estops == [True, False]
+        assert _wait_until(lambda: hal.estops == [True, False])
 
 
-def test_ctrl_c_during_echo_exits_0_quietly() -> None:
+@pytest.mark.parametrize(
+    ("argv", "sig"),
+    [
+        (["topic", "echo", "/exo/gait_phase", "--field", "seq"], signal.SIGINT),
+        (["topic", "hz", "/exo/gait_phase"], signal.SIGTERM),
+    ],
+)
+def test_ctrl_c_or_sigterm_during_echo_or_hz_exits_0_quietly(
+    argv: list[str], sig: signal.Signals
+) -> None:
     with fake_stack(publisher=True):
         proc = subprocess.Popen(
-            ["exo-pantoe-ctl", "topic", "echo", "/exo/gait_phase", "--field", "seq"],
+            ["exo-pantoe-ctl", *argv],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -141,9 +158,9 @@ def test_ctrl_c_during_echo_exits_0_quietly() -> None:
         )
         try:
             assert proc.stdout is not None
-            first = proc.stdout.readline()  # a message arrived: it is echoing
-            assert first.strip().isdigit()
-            proc.send_signal(signal.SIGINT)
+            first = proc.stdout.readline()  # a message arrived, or a rate was printed
+            assert first.strip().isdigit() or first.startswith("average rate:")
+            proc.send_signal(sig)
             _, err = proc.communicate(timeout=10)
         finally:
             if proc.poll() is None:

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
@@ -52,6 +54,7 @@ def main(argv: list[str] | None = None, session: Session | None = None) -> int:
     many commands) reuse one ROS session, and so one discovery, across commands."""
     args = build_parser().parse_args(argv)
     streaming = (args.command, getattr(args, "action", None)) in _STREAMING
+    restore = _stop_on_sigterm()
     try:
         handler = _handler(args)
         if session is not None:
@@ -73,6 +76,20 @@ def main(argv: list[str] | None = None, session: Session | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    finally:
+        restore()
+
+
+def _stop_on_sigterm() -> Callable[[], None]:
+    """SIGTERM (a launcher, `kill`) ends the command like Ctrl-C: quietly, sessions closed."""
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None  # signal handlers can only be set from the main thread
+
+    def on_sigterm(_signum: int, _frame: object) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
+    return lambda: signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ def to_plain(obj: Any) -> Any:
     """A message as nested dicts (field order kept), lists and python scalars."""
     fields = getattr(obj, "get_fields_and_field_types", None)
     if callable(fields):
-        return {name: to_plain(getattr(obj, name)) for name in fields()}
+        return {name: _field(getattr(obj, name), kind) for name, kind in fields().items()}
     if isinstance(obj, bytes | bytearray):
         return list(obj)
     if isinstance(obj, array.array | list | tuple):
@@ -32,6 +32,13 @@ def to_plain(obj: Any) -> Any:
     if callable(tolist):
         return to_plain(tolist())
     return obj
+
+
+def _field(value: Any, kind: str) -> Any:
+    # A single `byte` field (e.g. DiagnosticStatus.level) is a 1-byte `bytes` in python: a number.
+    if kind in ("octet", "byte") and isinstance(value, bytes) and len(value) == 1:
+        return value[0]
+    return to_plain(value)
 
 
 def select(plain: Any, path: str, type_name: str = "message", stop_at_lists: bool = False) -> Any:
