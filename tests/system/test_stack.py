@@ -37,7 +37,7 @@ def _bag_of(proc: subprocess.CompletedProcess[str]) -> Path:
 
 
 def _leftover_nodes(tag: str) -> list[str]:
-    out = subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True, check=True)
+    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True, check=True)
     return [ln for ln in out.stdout.splitlines() if tag in ln and "ps -eo" not in ln]
 
 
@@ -152,6 +152,7 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
         victim = None
         deadline = time.monotonic() + 120
         while victim is None and time.monotonic() < deadline:
+            assert proc.poll() is None, f"run ended early: {proc.communicate()}"
             for line in _leftover_nodes(str(tmp_path)):
                 if "ankle_controller" in line and "--params-file" in line:
                     victim = int(line.split()[0])

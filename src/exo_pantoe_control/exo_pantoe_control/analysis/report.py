@@ -47,6 +47,9 @@ class JointEnergy:
 
     def mean_sd(self, metric: str, phase: int | None = None) -> tuple[float, float]:
         v = self.per_stride[metric] if phase is None else self.per_phase[metric][:, phase]
+        # A peak is NaN in a stride that never entered the phase: average the strides that did
+        # (energies are 0 there, which is their true value, so they are never NaN).
+        v = v[np.isfinite(v)]
         if v.size == 0:
             return float("nan"), float("nan")
         return float(np.mean(v)), float(np.std(v, ddof=1)) if v.size > 1 else 0.0

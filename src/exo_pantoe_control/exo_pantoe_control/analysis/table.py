@@ -6,6 +6,9 @@ import csv
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from .energy import METRICS, PEAKS
 from .report import PHASES, BagEnergy
@@ -71,6 +74,11 @@ def format_table(results: Sequence[BagEnergy], phases: bool = False) -> str:
     return "\n".join(lines)
 
 
+def _phase_seen(je: Any, phase: int) -> bool:
+    """Whether any stride spent a sample in `phase` (its peak power is then finite)."""
+    return bool(np.isfinite(je.per_phase[PEAKS[0]][:, phase]).any())
+
+
 def write_csv(results: Sequence[BagEnergy], path: Path) -> None:
     """Long format: bag, scenario, joint, phase ('stride' = whole stride), metric, mean, sd, n."""
     with path.open("w", newline="") as f:
@@ -83,6 +91,8 @@ def write_csv(results: Sequence[BagEnergy], path: Path) -> None:
                     scopes: list[tuple[str, int | None]] = [("stride", None)]
                     scopes += [(p.name.lower(), int(p)) for p in PHASES]
                     for scope, ph in scopes:
+                        if ph is not None and not _phase_seen(je, ph):
+                            continue  # a phase no stride went through has no figures at all
                         mean, sd = je.mean_sd(metric, ph)
                         w.writerow(
                             [

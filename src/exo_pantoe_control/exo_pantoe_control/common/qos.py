@@ -5,17 +5,19 @@ from __future__ import annotations
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 # Per-tick samples, phases and controller state. RELIABLE so that a recording has no gaps;
-# depth 100 = 0.1 s at 1 kHz of slack for a slow subscriber before DDS blocks or drops.
+# depth 1000 = 1 s at 1 kHz of slack for a stalled subscriber before a KEEP_LAST writer
+# overwrites an unacknowledged sample (measured: depth 100 lost 0.24 % of a 60 s recording on
+# the loaded 2-core machine, depth 1000 lost none; bench/recording.py).
 STATE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=100,
+    depth=1000,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
 # Motor commands: RELIABLE too; lockstep stalls (and faults) rather than losing an answer.
 COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=100,
+    depth=1000,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
