@@ -1,0 +1,196 @@
+"""Parameter sweeps of the paper's Figs. 3-5, in parallel over processes, CSV + PNG output.
+
+Each velocity-map task is one foot length: a continuation along the foot ratios from the default
+walker (so each Newton start is the neighbour's fixed point). Each disturbance task is one foot
+ratio. Cells where no period-one gait is found are NaN (reported, not hidden).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from multiprocessing import Pool
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .continuation import find_gait_anywhere
+from .disturbance import max_disturbance
+from .errors import GaitNotFoundError, SimulationError
+from .gait import Gait, find_gait
+from .kinematics import FloatArray
+from .params import WalkerParams
+
+
+@dataclass(frozen=True)
+class Cell:
+    foot: str
+    foot_length: float
+    foot_ratio: float
+    speed: float
+    max_abs_eigenvalue: float
+    period: float
+    note: str
+
+
+def _row(args: tuple[dict[str, Any], float, list[float], float]) -> list[Cell]:
+    base_fields, length, ratios, rtol = args
+    base = WalkerParams(**base_fields)
+    out: list[Cell] = []
+    z: FloatArray | None = None
+    for ratio in ratios:
+        p = base.with_(foot_length=length, foot_ratio=ratio)
+        try:
+            g = find_gait(p, guess=z, rtol=rtol) if z is not None else find_gait_anywhere(p, rtol=rtol)
+            z = g.z
+            lam = float(np.max(np.abs(g.eigenvalues)))
+            out.append(Cell(p.foot, length, ratio, g.speed, lam, g.period, "ok"))
+        except (GaitNotFoundError, SimulationError) as exc:
+            out.append(Cell(p.foot, length, ratio, math.nan, math.nan, math.nan, str(exc)[:120]))
+            z = None
+    return out
+
+
+def _progress(done: int, total: int, label: str) -> None:
+    width = 30
+    filled = int(width * done / max(total, 1))
+    sys.stderr.write(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
+    if done == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def _run(fn: Callable[[Any], Any], tasks: list[Any], processes: int, label: str, progress: bool) -> list[Any]:
+    results: list[Any] = [None] * len(tasks)
+    indexed = list(enumerate(tasks))
+    if progress:
+        _progress(0, len(tasks), label)
+    if processes <= 1:
+        for done, (i, t) in enumerate(indexed, 1):
+            results[i] = fn(t)
+            if progress:
+                _progress(done, len(tasks), label)
+        return results
+    with Pool(processes) as pool:
+        for done, (i, r) in enumerate(pool.imap_unordered(_Indexed(fn), indexed), 1):
+            results[i] = r
+            if progress:
+                _progress(done, len(tasks), label)
+    return results
+
+
+class _Indexed:
+    """Picklable wrapper keeping the task index with its result."""
+
+    def __init__(self, fn: Callable[[Any], Any]) -> None:
+        self.fn = fn
+
+    def __call__(self, item: tuple[int, Any]) -> tuple[int, Any]:
+        return item[0], self.fn(item[1])
+
+
+def velocity_map(
+    base: WalkerParams, lengths: Iterable[float], ratios: Iterable[float],
+    processes: int = 2, rtol: float = 1e-9, progress: bool = True,
+) -> list[Cell]:
+    """Average walking velocity over foot length x foot ratio (Fig. 3a or 3b)."""
+    ratio_list = [float(r) for r in ratios]
+    tasks = [(base.__dict__, float(length), ratio_list, rtol) for length in lengths]
+    rows = _run(_row, tasks, processes, f"velocity map ({base.foot})", progress)
+    return [c for row in rows for c in row]
+
+
+@dataclass(frozen=True)
+class DisturbancePoint:
+    foot: str
+    foot_ratio: float
+    speed: float
+    max_height: float
+    first_failure: float
+    note: str
+
+
+def _disturbance_task(args: tuple[dict[str, Any], float, int, float, float]) -> DisturbancePoint:
+    base_fields, ratio, steps, dh, rtol = args
+    p = WalkerParams(**base_fields).with_(foot_ratio=ratio)
+    try:
+        g: Gait = find_gait_anywhere(p, rtol=rtol)
+        d = max_disturbance(g, dh=dh, tol=dh / 16, steps=steps)
+        return DisturbancePoint(p.foot, ratio, g.speed, d.max_height, d.first_failure, str(d.failure_reason))
+    except (GaitNotFoundError, SimulationError) as exc:
+        return DisturbancePoint(p.foot, ratio, math.nan, math.nan, math.nan, str(exc)[:120])
+
+
+def disturbance_map(
+    base: WalkerParams, ratios: Iterable[float], steps: int = 30, dh: float = 5e-4,
+    processes: int = 2, rtol: float = 1e-9, progress: bool = True,
+) -> list[DisturbancePoint]:
+    """Maximal step-down vs foot ratio at the base foot length (Fig. 4 or 5)."""
+    tasks = [(base.__dict__, float(r), steps, dh, rtol) for r in ratios]
+    return _run(_disturbance_task, tasks, processes, f"disturbance ({base.foot})", progress)
+
+
+# -- output ---------------------------------------------------------------------------------------
+def write_csv(path: Path, rows: list[Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(list(rows[0].__dict__))
+        for r in rows:
+            writer.writerow(list(r.__dict__.values()))
+
+
+def _grid(cells: list[Cell]) -> tuple[FloatArray, FloatArray, FloatArray]:
+    lengths = np.array(sorted({c.foot_length for c in cells}))
+    ratios = np.array(sorted({c.foot_ratio for c in cells}))
+    grid = np.full((lengths.size, ratios.size), np.nan)
+    for c in cells:
+        if c.max_abs_eigenvalue < 1.0:  # only gaits that a walker would settle on are shown
+            grid[np.searchsorted(lengths, c.foot_length), np.searchsorted(ratios, c.foot_ratio)] = c.speed
+    return lengths, ratios, grid
+
+
+def plot_velocity_maps(path: Path, rigid: list[Cell], segmented: list[Cell]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    lr, rr, gr = _grid(rigid)
+    ls, rs, gs = _grid(segmented)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
+    panels = [(gr, "(a) rigid foot"), (gs, "(b) segmented foot")]
+    if gr.shape == gs.shape:
+        panels.append((gs - gr, "(c) segmented - rigid"))
+    for ax, (grid, title) in zip(axes, panels, strict=False):
+        mesh = ax.pcolormesh(rr, lr, grid, shading="nearest", cmap="viridis" if "-" not in title else "RdBu_r")
+        fig.colorbar(mesh, ax=ax, label="walking velocity [sqrt(g l)]")
+        ax.set_xlabel("foot ratio (heel-ankle / ankle-toe tip)")
+        ax.set_ylabel("foot length [l]")
+        ax.set_title(title)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_disturbance(path: Path, series: dict[str, list[DisturbancePoint]]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    for foot, pts in series.items():
+        ax.plot([p.foot_ratio for p in pts], [100 * p.max_height for p in pts], "o-", label=f"{foot} foot")
+    ax.set_xlabel("foot ratio")
+    ax.set_ylabel("max. step-down [% leg length]")
+    ax.set_title("Maximal allowable ground disturbance (foot length 0.1875)")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
