@@ -87,7 +87,7 @@ def test_up_skips_stack_nodes_not_running(ctl: Ctl, capsys: pytest.CaptureFixtur
         assert ctl("up", "ankle_controller") == 0
         assert stack.journal == ["ankle_controller:configure", "ankle_controller:activate"]
         capsys.readouterr()
-        assert ctl("up") == 0
+        assert ctl("--timeout", "1", "up") == 0
         out = capsys.readouterr().out
-        assert "/hardware_node: not running, skipped" in out
+        assert "/hardware_node: not seen within 1 s, skipped" in out
         assert "gait_phase_detector:activate" in stack.journal

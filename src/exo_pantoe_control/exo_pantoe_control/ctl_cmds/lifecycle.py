@@ -72,7 +72,11 @@ def cmd_state(s: Session, args: argparse.Namespace) -> int:
 
 def cmd_nodes(s: Session, args: argparse.Namespace) -> int:
     own = s.node.get_fully_qualified_name()
-    names = s.settle(lambda: [n for n in s.node_names(hidden=args.all) if n != own])
+    stack = {fqn(n) for n in STARTUP_ORDER}
+    names = s.settle(
+        lambda: [n for n in s.node_names(hidden=args.all) if n != own],
+        complete=lambda found: stack <= set(found),  # all five seen: no need to wait on
+    )
     if not names:
         print(f"no nodes within {s.timeout:g} s", file=sys.stderr)
     clients = {
@@ -111,10 +115,11 @@ def _targets(s: Session, given: list[str]) -> list[str]:
     if given:
         return startup_order([s.wait_for_node(n) for n in given])
     wanted = [fqn(n) for n in STARTUP_ORDER]
-    running = s.settle(
-        lambda: [n for n in wanted if n in s.node_names()],
-        complete=lambda found: len(found) == len(wanted),
-    )
+    # Wait the whole timeout for a missing one: a new process discovers the graph in chunks,
+    # with gaps of a second or more on a loaded machine, and skipping a running node in
+    # `down` would leave it active.
+    s.wait_for(lambda: all(n in s.node_names() for n in wanted))
+    running = [n for n in wanted if n in s.node_names()]
     if not running:
         raise NodeNotFoundError(
             f"none of the stack nodes ({', '.join(STARTUP_ORDER)}) is running "
@@ -122,7 +127,7 @@ def _targets(s: Session, given: list[str]) -> list[str]:
         )
     for name in wanted:
         if name not in running:
-            print(f"{name}: not running, skipped")
+            print(f"{name}: not seen within {s.timeout:g} s, skipped")
     return running
 
 

@@ -22,7 +22,10 @@ from rclpy.signals import SignalHandlerOptions
 from .errors import NodeNotFoundError, ServiceTimeoutError, UnknownTopicError
 
 POLL = 0.05  # graph polling period [s]
-SETTLE = 0.75  # the graph counts as discovered once unchanged this long [s]
+# The graph counts as discovered once unchanged this long [s]. Measured here with the five
+# stack nodes running (HAL at 1 kHz, load ~3.5 on 2 cores): a new process sees them in
+# chunks over up to 2.4 s, with gaps of up to 0.9 s between chunks.
+SETTLE = 1.5
 
 
 def fqn(node: str) -> str:
