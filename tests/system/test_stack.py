@@ -6,7 +6,6 @@ import math
 import os
 import signal
 import subprocess
-import time
 from pathlib import Path
 
 import pytest
@@ -37,7 +36,9 @@ def _bag_of(proc: subprocess.CompletedProcess[str]) -> Path:
 
 
 def _leftover_nodes(tag: str) -> list[str]:
-    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        ["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True, check=True
+    )
     return [ln for ln in out.stdout.splitlines() if tag in ln and "ps -eo" not in ln]
 
 
@@ -133,16 +134,24 @@ def test_same_seed_same_samples_and_fast_mode_agrees(tmp_path: Path) -> None:
 def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> None:
     # Realtime: in lockstep the HAL would (rightly) stop stepping when an answer is missing;
     # in realtime it keeps ticking, so the bag shows what the watchdog does to the current.
+    # 100 Hz with an 80 ms (8-tick) watchdog: slow enough for the loaded 2-core test machine to
+    # keep up in realtime, so the run is healthy until the controller is killed.
+    scenario = tmp_path / "rt.yaml"
+    scenario.write_text(
+        "name: rt_kill\nclock: realtime\nnodes: [hardware_node, gait_phase_detector, "
+        "ankle_controller, recorder]\nexpected_commands: [ankle]\nparameters:\n"
+        "  hardware_node: {rate_hz: 100.0, command_timeout: 0.08}\n"
+    )
     proc = subprocess.Popen(
         [
             "exo-pantoe-run",
             "--out",
             str(tmp_path),
+            "--scenario",
+            str(scenario),
             "--strides",
-            "6",
+            "20",
             "--no-analysis",
-            "--clock",
-            "realtime",
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -150,15 +159,17 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
     )
     try:
         victim = None
-        deadline = time.monotonic() + 120
-        while victim is None and time.monotonic() < deadline:
-            assert proc.poll() is None, f"run ended early: {proc.communicate()}"
-            for line in _leftover_nodes(str(tmp_path)):
-                if "ankle_controller" in line and "--params-file" in line:
-                    victim = int(line.split()[0])
-            time.sleep(0.2)
-        assert victim is not None, "ankle_controller never started"
-        time.sleep(4.0)  # let it walk a little
+        assert proc.stderr is not None
+        # Wait until it walks: the progress bar (one line per stride off a terminal).
+        for line in proc.stderr:
+            if " 1/20 strides" in line:
+                break
+        else:
+            raise AssertionError(f"run ended before walking a stride: {proc.communicate()}")
+        for line in _leftover_nodes(str(tmp_path)):
+            if "ankle_controller" in line and "--params-file" in line:
+                victim = int(line.split()[0])
+        assert victim is not None, "ankle_controller process not found"
         os.kill(victim, signal.SIGKILL)
         _out, err = proc.communicate(timeout=120)
     finally:
@@ -168,7 +179,7 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
     assert proc.returncode != 0
     assert "ankle_controller" in err, err
     assert _leftover_nodes(str(tmp_path)) == [], "node processes left behind"
-    bag = next(p for p in tmp_path.iterdir() if p.is_dir() and not p.name.startswith("."))
+    bag = next(p for p in tmp_path.iterdir() if p.is_dir() and p.name.startswith("rt_kill"))
     states = read_msgs(bag, ["/exo/ankle/sea_state", "/exo/ankle/motor_command"])
     samples = states["/exo/ankle/sea_state"]
     commands = states["/exo/ankle/motor_command"]

@@ -259,11 +259,12 @@ class Stack:
             wall = time.monotonic() - start
             walked = walked_strides(self.status.stride)
             on_progress(min(walked, strides), self.status.sim_time, wall)
-            if self.status.fault:
-                return f"{topics.HARDWARE_NODE}: latched fault: {self.status.fault}"
+            # A dead node first: its death is usually what made the HAL latch a fault.
             dead = self.dead_node()
             if dead:
                 return f"{dead[0]}: {dead[1]}"
+            if self.status.fault:
+                return f"{topics.HARDWARE_NODE}: latched fault: {self.status.fault}"
             if walked >= strides:
                 return ""
             if wall > timeout:
