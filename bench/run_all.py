@@ -37,7 +37,7 @@ def main(argv: list[str]) -> int:
         try:
             module = importlib.import_module(f"bench.{name}")
             module.main()
-        except Exception:  # a failing bench is reported, and fails `make bench` at the end
+        except Exception:  # noqa: BLE001 - reported with its traceback; fails `make bench` at the end
             traceback.print_exc()
             failed.append(name)
         print(f"=== bench {name}: {time.perf_counter() - start:.1f} s", flush=True)
