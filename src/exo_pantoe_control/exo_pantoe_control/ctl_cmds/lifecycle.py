@@ -82,7 +82,8 @@ def cmd_nodes(s: Session, args: argparse.Namespace) -> int:
     clients = {
         name: s.client(GetState, f"{name}/get_state")
         for name in names
-        if s.has_service(name, f"{name}/get_state")
+        # the stack's nodes are lifecycle nodes even before their services are discovered
+        if name in stack or s.has_service(name, f"{name}/get_state")
     }
     # A request sent before its client matched the service is lost: wait for all, then ask
     # every lifecycle node at once (one slow node costs one timeout, not one each).

@@ -16,6 +16,7 @@ from typing import Any
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import NodeNameNonExistentError
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
@@ -124,7 +125,10 @@ class Session:
     def has_service(self, node: str, service: str) -> bool:
         name = fqn(node)
         ns, _, base = name.rpartition("/")
-        services = self.node.get_service_names_and_types_by_node(base, ns or "/")
+        try:
+            services = self.node.get_service_names_and_types_by_node(base, ns or "/")
+        except NodeNameNonExistentError:
+            return False  # it left the graph since it was listed
         return any(s == service for s, _ in services)
 
     def topic_types(self) -> dict[str, list[str]]:
