@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import pytest
 
+from exo_pantoe_control.ctl import main
 from exo_pantoe_control.ctl_cmds.parser import (
     STARTUP_ORDER,
     build_parser,
@@ -80,3 +84,28 @@ def test_startup_order_hal_last() -> None:
     ]
     assert STARTUP_ORDER[-1] == "hardware_node"
     assert STARTUP_ORDER[0] == "recorder"
+
+
+def test_hold_needs_topic_or_release(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["estop", "--hold"])
+    assert exc.value.code == 2
+    assert "--hold goes with --topic or --release" in capsys.readouterr().err
+
+
+def test_pure_modules_and_help_need_no_rclpy() -> None:
+    code = (
+        "import sys\n"
+        "from exo_pantoe_control.ctl_cmds import msgyaml, parser, rate, values\n"
+        "from exo_pantoe_control import ctl\n"
+        "try:\n"
+        "    ctl.main(['--help'])\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "assert 'rclpy' not in sys.modules, 'rclpy imported'\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False
+    )
+    assert out.returncode == 0, out.stderr
+    assert "usage: exo-pantoe-ctl" in out.stdout

@@ -52,7 +52,10 @@ def _handler(args: argparse.Namespace) -> Callable[..., int]:
 def main(argv: list[str] | None = None, session: Session | None = None) -> int:
     """Run one command; the exit status. `session` lets a caller (tests, scripts that issue
     many commands) reuse one ROS session, and so one discovery, across commands."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "estop" and args.hold and not (args.topic or args.release):
+        parser.error("estop --hold goes with --topic or --release (the service latches itself)")
     streaming = (args.command, getattr(args, "action", None)) in _STREAMING
     restore = _stop_on_sigterm()
     try:

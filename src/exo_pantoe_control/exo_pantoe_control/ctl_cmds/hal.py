@@ -34,8 +34,6 @@ def trigger(s: Session, service: str) -> str:
 def cmd_trigger(s: Session, args: argparse.Namespace) -> int:
     if args.command == "estop" and (args.topic or args.release):
         return _estop_topic(s, engaged=not args.release, hold=args.hold)
-    if args.command == "estop" and args.hold:
-        raise CtlError("--hold goes with --topic or --release (the service latches by itself)")
     service = SERVICES[args.command]
     message = trigger(s, service)
     print(f"{service}: ok" + (f": {message}" if message else ""))
