@@ -10,7 +10,15 @@ import pytest
 import yaml
 
 from exo_pantoe_control.ctl_cmds.errors import BadValueError
-from exo_pantoe_control.ctl_cmds.msgyaml import nest, params_yaml, select, to_plain, to_yaml
+from exo_pantoe_control.ctl_cmds.msgyaml import (
+    flatten,
+    nest,
+    params_from_yaml,
+    params_yaml,
+    select,
+    to_plain,
+    to_yaml,
+)
 
 
 class _Fake:
@@ -155,3 +163,42 @@ def test_params_yaml_is_a_params_file() -> None:
             "ros__parameters": {"clock": "lockstep", "gains": {"k": 2.5}, "j": [1, 2]}
         }
     }
+
+
+def test_flatten_inverts_nest() -> None:
+    flat = {"a.b": 1, "a.c": [1.0], "d": "x"}
+    assert flatten(nest(flat)) == flat
+
+
+def test_params_from_yaml_round_trips_a_dump() -> None:
+    text = params_yaml("/recorder", {"clock": "lockstep", "sim.seed": 3})
+    assert params_from_yaml(text, "/recorder") == {"clock": "lockstep", "sim.seed": 3}
+
+
+def test_params_from_yaml_wildcard_then_node() -> None:
+    text = """
+/**:
+  ros__parameters: {clock: lockstep, use_sim_time: true}
+hardware_node:
+  ros__parameters: {clock: realtime, rate_hz: 500.0}
+"""
+    assert params_from_yaml(text, "hardware_node") == {
+        "clock": "realtime",
+        "use_sim_time": True,
+        "rate_hz": 500.0,
+    }
+    assert params_from_yaml(text, "recorder") == {"clock": "lockstep", "use_sim_time": True}
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("recorder: {ros__parameters: {a: 1}}", r"f.yaml: no entry for node toe_controller"),
+        ("- 1", "expected `<node>: {ros__parameters: ...}`"),
+        ("toe_controller: {a: 1}", "toe_controller: expected a ros__parameters mapping"),
+        ("toe_controller: [", "not valid YAML"),
+    ],
+)
+def test_params_from_yaml_errors(text: str, match: str) -> None:
+    with pytest.raises(BadValueError, match=match):
+        params_from_yaml(text, "toe_controller", "f.yaml")

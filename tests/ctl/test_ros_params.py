@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 import yaml
 
@@ -60,3 +62,31 @@ def test_param_get_set_refuse_describe_dump(ctl: Ctl, capsys: pytest.CaptureFixt
         p = doc["ankle_controller"]["ros__parameters"]
         assert p["gain"] == 5.0
         assert p["clock"] == "realtime"
+
+
+def test_param_load(ctl: Ctl, capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    good = tmp_path / "good.yaml"
+    good.write_text("ankle_controller:\n  ros__parameters:\n    gain: 2\n    clock: lockstep\n")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("/**:\n  ros__parameters:\n    gain: 50.0\n    clock: realtime\n")
+    unknown = tmp_path / "unknown.yaml"
+    unknown.write_text("ankle_controller:\n  ros__parameters:\n    gian: 2.0\n")
+    with fake_stack("ankle_controller") as stack:
+        node = stack.nodes["ankle_controller"]
+        assert ctl("param", "load", "ankle_controller", str(good)) == 0
+        out = capsys.readouterr().out.splitlines()
+        assert out == ["/ankle_controller: clock = lockstep", "/ankle_controller: gain = 2.0"]
+        assert node.get_parameter("gain").value == 2.0
+
+        # Each value is set on its own: the good one lands, the refused one is named.
+        assert ctl("param", "load", "ankle_controller", str(bad)) == 2
+        captured = capsys.readouterr()
+        assert "/ankle_controller: clock = realtime" in captured.out
+        assert "refused gain = 50.0: Parameter gain out of range" in captured.err
+        assert node.get_parameter("gain").value == 2.0
+        assert node.get_parameter("clock").value == "realtime"
+
+        assert ctl("param", "load", "ankle_controller", str(unknown)) == 2
+        assert "has no parameter(s) gian" in capsys.readouterr().err
+        assert ctl("param", "load", "ankle_controller", str(tmp_path / "none.yaml")) == 2
+        assert "No such file or directory" in capsys.readouterr().err

@@ -127,3 +127,37 @@ def params_yaml(node: str, values: Mapping[str, Any]) -> str:
     """A `--params-file` document: `<node>: {ros__parameters: {...}}`."""
     plain = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
     return to_yaml({node.lstrip("/"): {"ros__parameters": nest(plain)}})
+
+
+def flatten(nested: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """The inverse of `nest`: {"a": {"b": 1}} -> {"a.b": 1}."""
+    out: dict[str, Any] = {}
+    for key, value in nested.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(flatten(value, name + "."))
+        else:
+            out[name] = value
+    return out
+
+
+def params_from_yaml(text: str, node: str, source: str = "params file") -> dict[str, Any]:
+    """The flat parameters a `--params-file` document gives `node` (`/**` entries included)."""
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise BadValueError(f"{source}: not valid YAML: {exc}") from exc
+    if not isinstance(doc, Mapping):
+        raise BadValueError(f"{source}: expected `<node>: {{ros__parameters: ...}}` at the top")
+    base = node.lstrip("/")
+    keys = [k for k in ("/**", base, "/" + base) if k in doc]
+    if not keys:
+        found = ", ".join(str(k) for k in doc) or "none"
+        raise BadValueError(f"{source}: no entry for node {base} (entries: {found})")
+    out: dict[str, Any] = {}
+    for key in keys:  # node-specific entries override /** ones
+        entry = doc[key]
+        if not isinstance(entry, Mapping) or not isinstance(entry.get("ros__parameters"), Mapping):
+            raise BadValueError(f"{source}: {key}: expected a ros__parameters mapping")
+        out.update(flatten(entry["ros__parameters"]))
+    return out

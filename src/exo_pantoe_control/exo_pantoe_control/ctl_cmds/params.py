@@ -11,7 +11,7 @@ from rclpy.parameter import parameter_value_to_python
 
 from . import values
 from .errors import BadValueError, RefusedError
-from .msgyaml import params_yaml
+from .msgyaml import params_from_yaml, params_yaml
 from .session import Session
 
 _FIELD = {
@@ -66,6 +66,8 @@ def cmd_param(s: Session, args: argparse.Namespace) -> int:
         _set(s, node, args.name, args.value)
     elif args.action == "describe":
         _describe(s, node, args.name)
+    elif args.action == "load":
+        _load(s, node, args.file)
     else:  # dump
         names = list_names(s, node)
         pvs = get_values(s, node, names)
@@ -92,6 +94,38 @@ def _set(s: Session, node: str, name: str, text: str) -> None:
         raise RefusedError(f"{node} refused {name} = {shown}: {result.reason}")
     old = values.format_value(parameter_value_to_python(current))
     print(f"{node}: {name} = {shown} (was {old})")
+
+
+def _load(s: Session, node: str, path: str) -> None:
+    """Set every parameter the file gives `node`, each converted to its current type."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as exc:
+        raise BadValueError(f"params file {path}: {exc.strerror}") from exc
+    wanted = params_from_yaml(text, node, path)
+    known = set(list_names(s, node))
+    unknown = sorted(set(wanted) - known)
+    if unknown:
+        raise BadValueError(f"{path}: {node} has no parameter(s) {', '.join(unknown)}")
+    names = sorted(wanted)
+    current = dict(zip(names, get_values(s, node, names), strict=True))
+    params = []
+    for name in names:
+        type_id = int(current[name].type)
+        value = values.coerce(wanted[name], type_id, name)
+        type_id = type_id or values.infer_type(value)
+        params.append(Parameter(name=name, value=to_parameter_value(value, type_id)))
+    resp = s.call(SetParameters, f"{node}/set_parameters", SetParameters.Request(parameters=params))
+    refused = []
+    for param, result in zip(params, resp.results, strict=True):
+        shown = values.format_value(parameter_value_to_python(param.value))
+        if result.successful:
+            print(f"{node}: {param.name} = {shown}")
+        else:
+            refused.append(f"{param.name} = {shown}: {result.reason}")
+    if refused:
+        raise RefusedError(f"{node} refused " + "; ".join(refused))
 
 
 def _describe(s: Session, node: str, name: str) -> None:

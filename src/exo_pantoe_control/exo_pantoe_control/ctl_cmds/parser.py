@@ -132,6 +132,9 @@ def build_parser() -> argparse.ArgumentParser:
     pd.add_argument("name")
     pdump = param_sub.add_parser("dump", help="all parameters as a --params-file YAML")
     pdump.add_argument("node")
+    pload = param_sub.add_parser("load", help="set the parameters a --params-file gives NODE")
+    pload.add_argument("node")
+    pload.add_argument("file")
 
     topic = sub.add_parser("topic", help="topics of the graph")
     topic_sub = topic.add_subparsers(dest="action", metavar="ACTION", required=True)
