@@ -9,8 +9,22 @@ from exo_pantoe_sim.walker.cli import main
 
 
 def test_tiny_velocity_map_writes_csv_and_png(tmp_path: Path) -> None:
-    rc = main(["map", "velocity", "--lengths", "0.18:0.19:2", "--ratios", "0.3:0.32:2",
-               "--map-rtol", "1e-8", "--processes", "2", "--out", str(tmp_path)])
+    rc = main(
+        [
+            "map",
+            "velocity",
+            "--lengths",
+            "0.18:0.19:2",
+            "--ratios",
+            "0.3:0.32:2",
+            "--map-rtol",
+            "1e-8",
+            "--processes",
+            "2",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert rc == 0
     for foot in ("rigid", "segmented"):
         rows = list(csv.DictReader((tmp_path / f"velocity_{foot}.csv").open()))

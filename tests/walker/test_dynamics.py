@@ -17,13 +17,17 @@ GAITS = ["garcia_gait", "rigid_gait", "segmented_gait"]
 
 
 @pytest.mark.parametrize("name", GAITS)
-def test_energy_is_conserved_in_continuous_phases(name: str, request: pytest.FixtureRequest) -> None:
+def test_energy_is_conserved_in_continuous_phases(
+    name: str, request: pytest.FixtureRequest
+) -> None:
     gait: Gait = request.getfixturevalue(name)
     assert gait.step.max_energy_drift < 1e-8
 
 
 @pytest.mark.parametrize("name", GAITS)
-def test_every_impact_is_inelastic_and_compressive(name: str, request: pytest.FixtureRequest) -> None:
+def test_every_impact_is_inelastic_and_compressive(
+    name: str, request: pytest.FixtureRequest
+) -> None:
     gait: Gait = request.getfixturevalue(name)
     kinds = [i.kind for i in gait.step.impacts]
     assert kinds[-1] == "heel_strike"
@@ -37,7 +41,9 @@ def test_every_impact_is_inelastic_and_compressive(name: str, request: pytest.Fi
 
 
 @pytest.mark.parametrize("name", GAITS)
-def test_impact_losses_equal_potential_energy_released(name: str, request: pytest.FixtureRequest) -> None:
+def test_impact_losses_equal_potential_energy_released(
+    name: str, request: pytest.FixtureRequest
+) -> None:
     gait: Gait = request.getfixturevalue(name)
     p = gait.params
     total_mass = Dynamics(p).kin.total_mass

@@ -7,7 +7,9 @@ from exo_pantoe_sim.walker import Gait, GaitNotFoundError, Simulator, WalkerPara
 
 
 @pytest.mark.parametrize("name", ["rigid_gait", "segmented_gait"])
-def test_default_flat_foot_gaits_are_stable_fixed_points(name: str, request: pytest.FixtureRequest) -> None:
+def test_default_flat_foot_gaits_are_stable_fixed_points(
+    name: str, request: pytest.FixtureRequest
+) -> None:
     g: Gait = request.getfixturevalue(name)
     assert g.residual < 1e-9
     assert g.stable
@@ -26,5 +28,9 @@ def test_limit_cycle_attracts_a_perturbed_start(rigid_gait: Gait) -> None:
 
 
 def test_newton_reports_failure_far_from_a_gait() -> None:
-    with pytest.raises(GaitNotFoundError, match="failed|converge"):
-        find_gait(WalkerParams(foot="rigid"), guess=np.array([0.6, 0.6, -0.6, -2.0, -2.0, 0.5]), max_iter=3)
+    with pytest.raises(GaitNotFoundError, match=r"failed|converge"):
+        find_gait(
+            WalkerParams(foot="rigid"),
+            guess=np.array([0.6, 0.6, -0.6, -2.0, -2.0, 0.5]),
+            max_iter=3,
+        )

@@ -34,8 +34,22 @@ def test_integrator_tolerance_is_enough(garcia_gait: Gait) -> None:
 
 
 def test_cli_gait_json_for_point_feet(capsys: pytest.CaptureFixture[str]) -> None:
-    rc = main(["gait", "--foot", "point", "--hip-mass", "1", "--leg-mass", "0", "--foot-mass", "1e-4",
-               "--slope", "0.009", "--json"])
+    rc = main(
+        [
+            "gait",
+            "--foot",
+            "point",
+            "--hip-mass",
+            "1",
+            "--leg-mass",
+            "0",
+            "--foot-mass",
+            "1e-4",
+            "--slope",
+            "0.009",
+            "--json",
+        ]
+    )
     assert rc == 0
     out = json.loads(capsys.readouterr().out)
     assert out["state"]["q"]["alpha_1"] == pytest.approx(THETA, abs=1e-4)

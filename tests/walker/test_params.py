@@ -15,8 +15,15 @@ def test_defaults_are_valid_and_geometry_adds_up() -> None:
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("foot_ratio", -0.1), ("slope", 0.9), ("hip_mass", -1.0), ("ankle_stiffness", -2.0),
-     ("foot_length", 1.5), ("toe_fraction", 1.2), ("max_leg_angle", 0.0)],
+    [
+        ("foot_ratio", -0.1),
+        ("slope", 0.9),
+        ("hip_mass", -1.0),
+        ("ankle_stiffness", -2.0),
+        ("foot_length", 1.5),
+        ("toe_fraction", 1.2),
+        ("max_leg_angle", 0.0),
+    ],
 )
 def test_out_of_range_names_the_field(field: str, value: float) -> None:
     with pytest.raises(WalkerParameterError, match=field):

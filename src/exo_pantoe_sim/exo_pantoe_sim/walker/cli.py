@@ -42,10 +42,14 @@ PARAM_OPTIONS = {
 
 def _add_params(p: argparse.ArgumentParser) -> None:
     d = WalkerParams()
-    p.add_argument("--foot", choices=FOOT_KINDS, default=d.foot, help="foot model (default %(default)s)")
+    p.add_argument(
+        "--foot", choices=FOOT_KINDS, default=d.foot, help="foot model (default %(default)s)"
+    )
     for name, text in PARAM_OPTIONS.items():
         p.add_argument(
-            "--" + name.replace("_", "-"), type=float, default=getattr(d, name),
+            "--" + name.replace("_", "-"),
+            type=float,
+            default=getattr(d, name),
             help=f"{text} (default %(default)s)",
         )
     p.add_argument("--rtol", type=float, default=1e-10, help="integrator relative tolerance")
@@ -63,7 +67,9 @@ def _linspace(text: str) -> list[float]:
             return [float(x) for x in np.linspace(float(a), float(b), int(n))]
         return [float(x) for x in text.split(",")]
     except ValueError as exc:
-        raise WalkerParameterError(f"a range must be 'start:stop:count' or 'a,b,c', got {text!r}") from exc
+        raise WalkerParameterError(
+            f"a range must be 'start:stop:count' or 'a,b,c', got {text!r}"
+        ) from exc
 
 
 def _cmd_gait(ns: argparse.Namespace) -> int:
@@ -76,7 +82,8 @@ def _cmd_gait(ns: argparse.Namespace) -> int:
     print("z* = " + ", ".join(f"{x:.7f}" for x in g.z))
     print(f"period {g.period:.7f}  speed {g.speed:.7f}  step length {g.step_length:.7f}")
     print("eigenvalues: " + ", ".join(f"{e:.4f}" for e in g.eigenvalues))
-    print(f"max |eigenvalue| {np.max(np.abs(g.eigenvalues)):.4f} -> {'stable' if g.stable else 'unstable'}")
+    verdict = "stable" if g.stable else "unstable"
+    print(f"max |eigenvalue| {np.max(np.abs(g.eigenvalues)):.4f} -> {verdict}")
     return 0
 
 
@@ -86,7 +93,9 @@ def _cmd_disturbance(ns: argparse.Namespace) -> int:
     if ns.json:
         print(json.dumps({"speed": g.speed, **r.as_dict()}))
         return 0
-    print(f"max step-down survived: {r.max_height:.5f} l ({100 * r.max_height:.3f} % of leg length)")
+    print(
+        f"max step-down survived: {r.max_height:.5f} l ({100 * r.max_height:.3f} % of leg length)"
+    )
     print(f"first failure of the upward sweep: h = {r.first_failure:.5f} ({r.failure_reason})")
     return 0
 
@@ -98,7 +107,9 @@ def _cmd_map(ns: argparse.Namespace) -> int:
         lengths, ratios = _linspace(ns.lengths), _linspace(ns.ratios)
         cells = {}
         for foot in ("rigid", "segmented"):
-            cells[foot] = velocity_map(base.with_(foot=foot), lengths, ratios, ns.processes, ns.map_rtol)
+            cells[foot] = velocity_map(
+                base.with_(foot=foot), lengths, ratios, processes=ns.processes, rtol=ns.map_rtol
+            )
             write_csv(out / f"velocity_{foot}.csv", cells[foot])
         plot_velocity_maps(out / "velocity_map.png", cells["rigid"], cells["segmented"])
     else:
@@ -106,7 +117,12 @@ def _cmd_map(ns: argparse.Namespace) -> int:
         series = {}
         for foot in ("rigid", "segmented"):
             series[foot] = disturbance_map(
-                base.with_(foot=foot), ratios, ns.steps, ns.dh, ns.processes, ns.map_rtol
+                base.with_(foot=foot),
+                ratios,
+                steps=ns.steps,
+                dh=ns.dh,
+                processes=ns.processes,
+                rtol=ns.map_rtol,
             )
             write_csv(out / f"disturbance_{foot}.csv", series[foot])
         plot_disturbance(out / "disturbance.png", series)
@@ -135,7 +151,9 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--steps", type=int, default=30)
     m.add_argument("--dh", type=float, default=5e-4)
     m.add_argument("--processes", type=int, default=2)
-    m.add_argument("--map-rtol", type=float, default=1e-9, help="integrator tolerance of the sweeps")
+    m.add_argument(
+        "--map-rtol", type=float, default=1e-9, help="integrator tolerance of the sweeps"
+    )
     m.add_argument("--out", default="walker_maps", help="output directory")
     return parser
 

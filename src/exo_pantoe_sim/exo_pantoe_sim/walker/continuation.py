@@ -32,8 +32,10 @@ def continue_gait(
     target: WalkerParams,
     start: WalkerParams,
     z0: FloatArray,
+    *,
     steps: int = 8,
     rtol: float = 1e-10,
+    tol: float = 1e-10,
 ) -> Gait:
     """Move every numeric parameter linearly from start to target, Newton at each stage."""
     a, b = _numeric(start), _numeric(target)
@@ -42,7 +44,7 @@ def continue_gait(
     for s in np.linspace(0.0, 1.0, steps + 1)[1:] if steps > 0 else [1.0]:
         values = {k: a[k] + float(s) * (b[k] - a[k]) for k in a}
         p = target.with_(**values) if s < 1.0 else target
-        gait = find_gait(p, guess=z, rtol=rtol)
+        gait = find_gait(p, guess=z, rtol=rtol, tol=tol, central=False)
         z = gait.z
     if gait is None:  # pragma: no cover - steps >= 0 always runs the loop once
         raise GaitNotFoundError("no continuation stage ran")
@@ -60,4 +62,6 @@ def find_gait_anywhere(
         try:
             return continue_gait(params, start, z0, steps=steps, rtol=rtol)
         except GaitNotFoundError as second:
-            raise GaitNotFoundError(f"{first}; continuation from the defaults: {second}") from second
+            raise GaitNotFoundError(
+                f"{first}; continuation from the defaults: {second}"
+            ) from second

@@ -45,6 +45,7 @@ def survives(sim: Simulator, gait: Gait, height: float, steps: int) -> tuple[boo
 
 def max_disturbance(
     gait: Gait,
+    *,
     dh: float = 5e-4,
     h_max: float = 0.05,
     tol: float = 2e-5,

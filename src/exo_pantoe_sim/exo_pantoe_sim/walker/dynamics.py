@@ -15,7 +15,16 @@ from typing import Literal
 import numpy as np
 
 from .errors import SimulationError
-from .kinematics import N_Q, FloatArray, Kinematics, Point, foot_angle, leg_angle, point_index, toe_angle
+from .kinematics import (
+    N_Q,
+    FloatArray,
+    Kinematics,
+    Point,
+    foot_angle,
+    leg_angle,
+    point_index,
+    toe_angle,
+)
 from .params import WalkerParams
 
 ConstraintKind = Literal["x", "y", "lock_foot", "lock_toe"]
@@ -75,7 +84,9 @@ class Dynamics:
         conv = np.zeros(m)
         point_rows = [i for i, c in enumerate(constraints) if c.kind in ("x", "y")]
         if point_rows:
-            idx = np.array([point_index(constraints[i].leg, constraints[i].point) for i in point_rows])
+            idx = np.array(
+                [point_index(constraints[i].leg, constraints[i].point) for i in point_rows]
+            )
             jac = self.kin.jacobians(q, idx)
             cv = self.kin.convective(q, v, idx)
             for j, i in enumerate(point_rows):
@@ -106,7 +117,9 @@ class Dynamics:
         return out - targets
 
     # -- Eq. 10 and Eq. 14 ------------------------------------------------------------------------
-    def _solve(self, mq: FloatArray, phi: FloatArray, top: FloatArray, bottom: FloatArray) -> FloatArray:
+    def _solve(
+        self, mq: FloatArray, phi: FloatArray, top: FloatArray, bottom: FloatArray
+    ) -> FloatArray:
         m = phi.shape[0]
         kkt = np.zeros((N_Q + m, N_Q + m))
         kkt[:N_Q, :N_Q] = mq

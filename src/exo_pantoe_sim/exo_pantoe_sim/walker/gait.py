@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .errors import GaitNotFoundError
 from .kinematics import FloatArray
@@ -29,7 +30,7 @@ class Gait:
     period: float  # step period, per sqrt(l / g)
     step_length: float  # heel-to-heel, per l
     speed: float  # average walking velocity, hip advance / period, per sqrt(g l)
-    eigenvalues: FloatArray  # of the one-step map (complex)
+    eigenvalues: NDArray[np.complex128]  # of the one-step map
     residual: float
     iterations: int
     step: StepResult
@@ -89,7 +90,9 @@ class PoincareMap:
             )
         return self.sim.reduce(res.q, res.v), res
 
-    def jacobian(self, z: FloatArray, fz: FloatArray, h: float = 1e-6, central: bool = False) -> FloatArray:
+    def jacobian(
+        self, z: FloatArray, fz: FloatArray, h: float = 1e-6, central: bool = False
+    ) -> FloatArray:
         n = z.size
         jac = np.empty((n, n))
         for i in range(n):
@@ -105,16 +108,20 @@ class PoincareMap:
 def find_gait(
     params: WalkerParams,
     guess: FloatArray | None = None,
+    *,
     sim: Simulator | None = None,
     tol: float = 1e-10,
     max_iter: int = 20,
     rtol: float = 1e-10,
+    central: bool = True,
 ) -> Gait:
     """Newton iteration z <- z - (J - I)^-1 (P(z) - z) with a finite-difference Jacobian."""
     sim = sim or Simulator(params, rtol=rtol, atol=0.1 * rtol)
     pmap = PoincareMap(sim)
     z = np.array(default_guess(params) if guess is None else guess, dtype=float)
+    iterations = 0
     for it in range(1, max_iter + 1):
+        iterations = it
         fz, _ = pmap(z)
         r = fz - z
         if np.max(np.abs(r)) < tol:
@@ -129,14 +136,24 @@ def find_gait(
             dz *= limit / np.max(np.abs(dz))
         z = z + dz
     else:
-        raise GaitNotFoundError(f"Newton did not converge in {max_iter} iterations (|r| = {np.max(np.abs(r)):.2e})")
+        raise GaitNotFoundError(
+            f"Newton did not converge in {max_iter} iterations (|r| = {np.max(np.abs(r)):.2e})"
+        )
     fz, step = pmap(z)
-    jac = pmap.jacobian(z, fz, h=1e-6, central=True)
-    eig = np.linalg.eigvals(jac)
+    jac = pmap.jacobian(z, fz, h=1e-6, central=central)
+    eig = np.linalg.eigvals(jac).astype(np.complex128)
     eig = eig[np.argsort(-np.abs(eig))]
     q, v = sim.section_state(z)
     return Gait(
-        params=params, z=z, q=q, v=v, period=step.period, step_length=step.step_length,
-        speed=step.hip_advance / step.period, eigenvalues=eig,
-        residual=float(np.max(np.abs(fz - z))), iterations=it, step=step,
+        params=params,
+        z=z,
+        q=q,
+        v=v,
+        period=step.period,
+        step_length=step.step_length,
+        speed=step.hip_advance / step.period,
+        eigenvalues=eig,
+        residual=float(np.max(np.abs(fz - z))),
+        iterations=iterations,
+        step=step,
     )

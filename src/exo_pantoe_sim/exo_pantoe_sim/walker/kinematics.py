@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from .params import WalkerParams
 
 FloatArray = NDArray[np.float64]
+IndexArray = NDArray[np.intp]
 N_Q = 8
 
 
@@ -65,7 +66,9 @@ class Kinematics:
         b1 = params.midfoot_length
         b2 = params.toe_length
         n = 2 * POINTS_PER_LEG + 1
-        coeff = np.zeros((n, 6))  # columns: alpha_1, alpha_2, alpha_1f, alpha_2f, alpha_1t, alpha_2t
+        coeff = np.zeros(
+            (n, 6)
+        )  # columns: alpha_1, alpha_2, alpha_1f, alpha_2f, alpha_1t, alpha_2t
         for leg in (0, 1):
             rows = {
                 Point.LEG_CENTRE: (0.5, 0.0, 0.0),
@@ -108,13 +111,13 @@ class Kinematics:
         d[2:, 0], d[2:, 1] = -s[2:], c[2:]
         return e, d
 
-    def positions(self, q: FloatArray, rows: FloatArray | None = None) -> FloatArray:
+    def positions(self, q: FloatArray, rows: IndexArray | None = None) -> FloatArray:
         """Point positions (n, 2); rows selects points."""
         e, _ = self._unit_vectors(q)
         coeff = self.coeff if rows is None else self.coeff[rows]
         return q[:2] + coeff @ e
 
-    def jacobians(self, q: FloatArray, rows: FloatArray | None = None) -> FloatArray:
+    def jacobians(self, q: FloatArray, rows: IndexArray | None = None) -> FloatArray:
         """T restricted to point positions: (n, 2, 8), T[p] = d x_p / d q."""
         _, d = self._unit_vectors(q)
         coeff = self.coeff if rows is None else self.coeff[rows]
@@ -125,7 +128,9 @@ class Kinematics:
         jac[:, 1, 2:] = coeff * d[:, 1]
         return jac
 
-    def convective(self, q: FloatArray, v: FloatArray, rows: FloatArray | None = None) -> FloatArray:
+    def convective(
+        self, q: FloatArray, v: FloatArray, rows: IndexArray | None = None
+    ) -> FloatArray:
         """(dT/dq q-dot) q-dot for each point: (n, 2)."""
         e, _ = self._unit_vectors(q)
         coeff = self.coeff if rows is None else self.coeff[rows]

@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from .continuation import find_gait_anywhere
+from .continuation import continue_gait, find_gait_anywhere
 from .disturbance import max_disturbance
 from .errors import GaitNotFoundError, SimulationError
-from .gait import Gait, find_gait
+from .gait import Gait, default_guess, find_gait
 from .kinematics import FloatArray
 from .params import WalkerParams
 
@@ -38,21 +38,38 @@ class Cell:
 
 
 def _row(args: tuple[dict[str, Any], float, list[float], float]) -> list[Cell]:
+    """One foot length: continuation in foot length from the base walker to the ratio nearest the
+    base ratio, then along the ratios outward, each Newton start the neighbour's fixed point."""
     base_fields, length, ratios, rtol = args
     base = WalkerParams(**base_fields)
-    out: list[Cell] = []
-    z: FloatArray | None = None
-    for ratio in ratios:
-        p = base.with_(foot_length=length, foot_ratio=ratio)
-        try:
-            g = find_gait(p, guess=z, rtol=rtol) if z is not None else find_gait_anywhere(p, rtol=rtol)
-            z = g.z
-            lam = float(np.max(np.abs(g.eigenvalues)))
-            out.append(Cell(p.foot, length, ratio, g.speed, lam, g.period, "ok"))
-        except (GaitNotFoundError, SimulationError) as exc:
-            out.append(Cell(p.foot, length, ratio, math.nan, math.nan, math.nan, str(exc)[:120]))
-            z = None
-    return out
+    i0 = min(range(len(ratios)), key=lambda i: abs(ratios[i] - base.foot_ratio))
+    cells: list[Cell | None] = [None] * len(ratios)
+    try:
+        start = continue_gait(
+            base.with_(foot_length=length, foot_ratio=ratios[i0]),
+            base,
+            default_guess(base),
+            steps=max(1, math.ceil(abs(length - base.foot_length) / 0.025)),
+            rtol=rtol,
+            tol=1e-8,
+        )
+        z0: FloatArray | None = start.z
+    except (GaitNotFoundError, SimulationError):
+        z0 = None
+    for order in (range(i0, len(ratios)), range(i0 - 1, -1, -1)):
+        z = z0
+        for i in order:
+            p = base.with_(foot_length=length, foot_ratio=ratios[i])
+            try:
+                g = find_gait(p, guess=z, rtol=rtol, tol=1e-8, central=False)
+                z = g.z
+                lam = float(np.max(np.abs(g.eigenvalues)))
+                cells[i] = Cell(p.foot, length, ratios[i], g.speed, lam, g.period, "ok")
+            except (GaitNotFoundError, SimulationError) as exc:
+                cells[i] = Cell(
+                    p.foot, length, ratios[i], math.nan, math.nan, math.nan, str(exc)[:120]
+                )
+    return [c for c in cells if c is not None]
 
 
 def _progress(done: int, total: int, label: str) -> None:
@@ -64,7 +81,9 @@ def _progress(done: int, total: int, label: str) -> None:
     sys.stderr.flush()
 
 
-def _run(fn: Callable[[Any], Any], tasks: list[Any], processes: int, label: str, progress: bool) -> list[Any]:
+def _run(
+    fn: Callable[[Any], Any], tasks: list[Any], processes: int, label: str, progress: bool
+) -> list[Any]:
     results: list[Any] = [None] * len(tasks)
     indexed = list(enumerate(tasks))
     if progress:
@@ -94,8 +113,13 @@ class _Indexed:
 
 
 def velocity_map(
-    base: WalkerParams, lengths: Iterable[float], ratios: Iterable[float],
-    processes: int = 2, rtol: float = 1e-9, progress: bool = True,
+    base: WalkerParams,
+    lengths: Iterable[float],
+    ratios: Iterable[float],
+    *,
+    processes: int = 2,
+    rtol: float = 1e-9,
+    progress: bool = True,
 ) -> list[Cell]:
     """Average walking velocity over foot length x foot ratio (Fig. 3a or 3b)."""
     ratio_list = [float(r) for r in ratios]
@@ -120,14 +144,22 @@ def _disturbance_task(args: tuple[dict[str, Any], float, int, float, float]) -> 
     try:
         g: Gait = find_gait_anywhere(p, rtol=rtol)
         d = max_disturbance(g, dh=dh, tol=dh / 16, steps=steps)
-        return DisturbancePoint(p.foot, ratio, g.speed, d.max_height, d.first_failure, str(d.failure_reason))
+        return DisturbancePoint(
+            p.foot, ratio, g.speed, d.max_height, d.first_failure, str(d.failure_reason)
+        )
     except (GaitNotFoundError, SimulationError) as exc:
         return DisturbancePoint(p.foot, ratio, math.nan, math.nan, math.nan, str(exc)[:120])
 
 
 def disturbance_map(
-    base: WalkerParams, ratios: Iterable[float], steps: int = 30, dh: float = 5e-4,
-    processes: int = 2, rtol: float = 1e-9, progress: bool = True,
+    base: WalkerParams,
+    ratios: Iterable[float],
+    *,
+    steps: int = 30,
+    dh: float = 5e-4,
+    processes: int = 2,
+    rtol: float = 1e-9,
+    progress: bool = True,
 ) -> list[DisturbancePoint]:
     """Maximal step-down vs foot ratio at the base foot length (Fig. 4 or 5)."""
     tasks = [(base.__dict__, float(r), steps, dh, rtol) for r in ratios]
@@ -150,7 +182,9 @@ def _grid(cells: list[Cell]) -> tuple[FloatArray, FloatArray, FloatArray]:
     grid = np.full((lengths.size, ratios.size), np.nan)
     for c in cells:
         if c.max_abs_eigenvalue < 1.0:  # only gaits that a walker would settle on are shown
-            grid[np.searchsorted(lengths, c.foot_length), np.searchsorted(ratios, c.foot_ratio)] = c.speed
+            grid[np.searchsorted(lengths, c.foot_length), np.searchsorted(ratios, c.foot_ratio)] = (
+                c.speed
+            )
     return lengths, ratios, grid
 
 
@@ -161,13 +195,15 @@ def plot_velocity_maps(path: Path, rigid: list[Cell], segmented: list[Cell]) -> 
     import matplotlib.pyplot as plt
 
     lr, rr, gr = _grid(rigid)
-    ls, rs, gs = _grid(segmented)
+    _, _, gs = _grid(segmented)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
     panels = [(gr, "(a) rigid foot"), (gs, "(b) segmented foot")]
     if gr.shape == gs.shape:
         panels.append((gs - gr, "(c) segmented - rigid"))
     for ax, (grid, title) in zip(axes, panels, strict=False):
-        mesh = ax.pcolormesh(rr, lr, grid, shading="nearest", cmap="viridis" if "-" not in title else "RdBu_r")
+        mesh = ax.pcolormesh(
+            rr, lr, grid, shading="nearest", cmap="viridis" if "-" not in title else "RdBu_r"
+        )
         fig.colorbar(mesh, ax=ax, label="walking velocity [sqrt(g l)]")
         ax.set_xlabel("foot ratio (heel-ankle / ankle-toe tip)")
         ax.set_ylabel("foot length [l]")
@@ -185,7 +221,12 @@ def plot_disturbance(path: Path, series: dict[str, list[DisturbancePoint]]) -> N
 
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     for foot, pts in series.items():
-        ax.plot([p.foot_ratio for p in pts], [100 * p.max_height for p in pts], "o-", label=f"{foot} foot")
+        ax.plot(
+            [p.foot_ratio for p in pts],
+            [100 * p.max_height for p in pts],
+            "o-",
+            label=f"{foot} foot",
+        )
     ax.set_xlabel("foot ratio")
     ax.set_ylabel("max. step-down [% leg length]")
     ax.set_title("Maximal allowable ground disturbance (foot length 0.1875)")

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -174,7 +175,7 @@ class Simulator:
                 if not self._heel_ahead(q):
                     q, v, t = self._nudge(cons, q, v, t)
                     continue
-                return self._heel_strike(res, q, v, t, x_hip0, ground_next)
+                return self._heel_strike(res, q, v, t=t, x_hip0=x_hip0)
             if name == "foot_strike":
                 out = self._foot_strike(res, q, v, t)
                 if isinstance(out, str):
@@ -206,35 +207,41 @@ class Simulator:
         kin, dyn = self.kin, self.dyn
         swing_heel = np.array([point_index(1, Point.HEEL)])
         stance_tip = np.array([point_index(0, Point.TOE_TIP)])
-        events = [
-            _Event(lambda _t, y: kin.positions(y[:N_Q], swing_heel)[0, 1] - ground, -1.0, "heel_strike")
-        ]
-        if phase == Phase.HEEL:
-            events.append(
-                _Event(lambda _t, y: kin.positions(y[:N_Q], stance_tip)[0, 1], -1.0, "foot_strike")
-            )
         max_angle = self.params.max_leg_angle
-        for leg in (0, 1):
-            idx = leg_angle(leg)
-            events.append(_Event(lambda _t, y, i=idx: max_angle - abs(y[i]), -1.0, "fall"))
         cache: dict[bytes, FloatArray] = {}
 
-        def force(y: FloatArray, i: int) -> float:
+        def heel_gap(_t: float, y: FloatArray) -> float:
+            return float(kin.positions(y[:N_Q], swing_heel)[0, 1] - ground)
+
+        def tip_height(_t: float, y: FloatArray) -> float:
+            return float(kin.positions(y[:N_Q], stance_tip)[0, 1])
+
+        def fall_margin(_t: float, y: FloatArray, i: int) -> float:
+            return float(max_angle - abs(y[i]))
+
+        def force(_t: float, y: FloatArray, i: int) -> float:
             key = y.tobytes()
             if key not in cache:
                 cache.clear()
                 cache[key] = dyn.accelerations(y[:N_Q], y[N_Q:], cons)[1]
             return float(cache[key][i])
 
+        events = [_Event(heel_gap, -1.0, "heel_strike")]
+        if phase == Phase.HEEL:
+            events.append(_Event(tip_height, -1.0, "foot_strike"))
+        for leg in (0, 1):
+            events.append(_Event(partial(fall_margin, i=leg_angle(leg)), -1.0, "fall"))
         for i, c in enumerate(cons):
             if c.kind == "y":
-                events.append(
-                    _Event(lambda _t, y, i=i: force(y, i), -1.0, f"release:{c.point.name}")
-                )
+                events.append(_Event(partial(force, i=i), -1.0, f"release:{c.point.name}"))
         return events
 
     def _tensile(
-        self, q: FloatArray, v: FloatArray, cons: tuple[Constraint, ...], use_impulse: FloatArray | None
+        self,
+        q: FloatArray,
+        v: FloatArray,
+        cons: tuple[Constraint, ...],
+        use_impulse: FloatArray | None,
     ) -> int | None:
         """Index of the most tensile ground-normal constraint, or None if all are compressive."""
         lam = self.dyn.accelerations(q, v, cons)[1] if use_impulse is None else use_impulse
@@ -253,26 +260,41 @@ class Simulator:
         self, cons: tuple[Constraint, ...], q: FloatArray, v: FloatArray, t: float
     ) -> tuple[FloatArray, FloatArray, float]:
         sol = solve_ivp(
-            self._rhs(cons), (t, t + NUDGE), np.concatenate([q, v]), method="DOP853",
-            rtol=self.rtol, atol=self.atol,
+            self._rhs(cons),
+            (t, t + NUDGE),
+            np.concatenate([q, v]),
+            method="DOP853",
+            rtol=self.rtol,
+            atol=self.atol,
         )
         y = sol.y[:, -1]
         return y[:N_Q].copy(), y[N_Q:].copy(), float(sol.t[-1])
 
     def _impact(
-        self, res: StepResult, kind: str, q: FloatArray, v: FloatArray, t: float,
-        cons: tuple[Constraint, ...], phase: Phase,
+        self,
+        res: StepResult,
+        kind: str,
+        q: FloatArray,
+        v: FloatArray,
+        *,
+        t: float,
+        cons: tuple[Constraint, ...],
+        phase: Phase,
     ) -> FloatArray:
         v_plus, imp = self.dyn.impact(q, v, cons)
         phi, _ = self.dyn.constraint_rows(q, v_plus, cons)
         normal = tuple(float(imp[i]) for i, c in enumerate(cons) if c.kind == "y")
         res.impacts.append(
             ImpactRecord(
-                kind=kind, time=t, phase_after=phase,
+                kind=kind,
+                time=t,
+                phase_after=phase,
                 kinetic_before=self.dyn.kinetic_energy(q, v),
                 kinetic_after=self.dyn.kinetic_energy(q, v_plus),
-                energy_before=self.dyn.energy(q, v), energy_after=self.dyn.energy(q, v_plus),
-                normal_impulses=normal, velocity_residual=float(np.max(np.abs(phi @ v_plus))),
+                energy_before=self.dyn.energy(q, v),
+                energy_after=self.dyn.energy(q, v_plus),
+                normal_impulses=normal,
+                velocity_residual=float(np.max(np.abs(phi @ v_plus))),
             )
         )
         return v_plus
@@ -288,7 +310,7 @@ class Simulator:
             v_plus, imp = self.dyn.impact(q, v, cons)
             lost = self._tensile(q, v_plus, cons, use_impulse=imp)
             if lost is None:
-                return phase, self._impact(res, "foot_strike", q, v, t, cons, phase)
+                return phase, self._impact(res, "foot_strike", q, v, t=t, cons=cons, phase=phase)
             nxt = release(foot, phase, cons[lost].point)
             if not isinstance(nxt, Phase):
                 return nxt
@@ -296,7 +318,7 @@ class Simulator:
         return "contact_loss"
 
     def _heel_strike(
-        self, res: StepResult, q: FloatArray, v: FloatArray, t: float, x_hip0: float, ground: float
+        self, res: StepResult, q: FloatArray, v: FloatArray, *, t: float, x_hip0: float
     ) -> StepResult:
         phase = first_phase(self.params.foot)
         cons = tuple(c.swapped() for c in stance_constraints(self.params.foot, phase))
@@ -304,7 +326,7 @@ class Simulator:
         res.step_length = float(heel[0])
         res.hip_advance = float(q[0] - x_hip0)
         res.period = t
-        v_plus = self._impact(res, "heel_strike", q, v, t, cons, phase)
+        v_plus = self._impact(res, "heel_strike", q, v, t=t, cons=cons, phase=phase)
         last = res.impacts[-1]
         if any(p < -FORCE_TOL for p in last.normal_impulses):
             return self._fail(res, "heel_strike_tensile", t)
