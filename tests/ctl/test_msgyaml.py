@@ -156,11 +156,19 @@ def test_nest() -> None:
 
 
 def test_params_yaml_is_a_params_file() -> None:
-    text = params_yaml("/ankle_controller", {"clock": "lockstep", "gains.k": 2.5, "j": (1, 2)})
+    text = params_yaml(
+        "/ankle_controller",
+        {"clock": "lockstep", "gains.k": 2.5, "j": (1, 2), "pose": array.array("d", [0.5])},
+    )
     doc = yaml.safe_load(text)
     assert doc == {
         "ankle_controller": {
-            "ros__parameters": {"clock": "lockstep", "gains": {"k": 2.5}, "j": [1, 2]}
+            "ros__parameters": {
+                "clock": "lockstep",
+                "gains": {"k": 2.5},
+                "j": [1, 2],
+                "pose": [0.5],
+            }
         }
     }
 

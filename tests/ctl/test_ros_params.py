@@ -77,6 +77,8 @@ def test_param_load(ctl: Ctl, capsys: pytest.CaptureFixture[str], tmp_path: Path
         out = capsys.readouterr().out.splitlines()
         assert out == ["/ankle_controller: clock = lockstep", "/ankle_controller: gain = 2.0"]
         assert node.get_parameter("gain").value == 2.0
+        assert ctl("param", "load", "ankle_controller", str(good)) == 0
+        assert "/ankle_controller: gain = 2.0 (unchanged)" in capsys.readouterr().out
 
         # Each value is set on its own: the good one lands, the refused one is named.
         assert ctl("param", "load", "ankle_controller", str(bad)) == 2

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import array
 import math
 
 import pytest
@@ -100,6 +101,7 @@ def test_format_value() -> None:
     assert values.format_value("lockstep") == "lockstep"
     assert values.format_value((1.0, 2.5)) == "[1.0, 2.5]"
     assert values.format_value(["a", "b"]) == "[a, b]"
+    assert values.format_value(array.array("d", [0.5, 0.0])) == "[0.5, 0.0]"
 
 
 @given(st.one_of(st.booleans(), st.integers(), st.floats(allow_nan=False), st.text(min_size=1)))

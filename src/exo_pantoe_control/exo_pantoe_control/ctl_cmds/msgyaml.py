@@ -125,7 +125,7 @@ def nest(flat: Mapping[str, Any]) -> dict[str, Any]:
 
 def params_yaml(node: str, values: Mapping[str, Any]) -> str:
     """A `--params-file` document: `<node>: {ros__parameters: {...}}`."""
-    plain = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
+    plain = {k: to_plain(v) for k, v in values.items()}  # tuples, array.array -> lists
     return to_yaml({node.lstrip("/"): {"ros__parameters": nest(plain)}})
 
 

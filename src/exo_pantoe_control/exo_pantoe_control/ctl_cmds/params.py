@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import array
 from typing import Any
 
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
@@ -114,9 +115,17 @@ def _load(s: Session, node: str, path: str) -> None:
     for name in names:
         type_id = int(current[name].type)
         value = values.coerce(wanted[name], type_id, name)
+        if _same(value, parameter_value_to_python(current[name])):
+            # Not sent: a value already in force is no change, even for a parameter that is
+            # fixed once configured.
+            print(f"{node}: {name} = {values.format_value(value)} (unchanged)")
+            continue
         type_id = type_id or values.infer_type(value)
         params.append(Parameter(name=name, value=to_parameter_value(value, type_id)))
-    resp = s.call(SetParameters, f"{node}/set_parameters", SetParameters.Request(parameters=params))
+    if not params:
+        return
+    request = SetParameters.Request(parameters=params)
+    resp = s.call(SetParameters, f"{node}/set_parameters", request)
     refused = []
     for param, result in zip(params, resp.results, strict=True):
         shown = values.format_value(parameter_value_to_python(param.value))
@@ -126,6 +135,12 @@ def _load(s: Session, node: str, path: str) -> None:
             refused.append(f"{param.name} = {shown}: {result.reason}")
     if refused:
         raise RefusedError(f"{node} refused " + "; ".join(refused))
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, list | tuple) or isinstance(b, list | tuple | array.array):
+        return isinstance(b, list | tuple | array.array) and list(a) == list(b)
+    return type(a) is type(b) and a == b
 
 
 def _describe(s: Session, node: str, name: str) -> None:

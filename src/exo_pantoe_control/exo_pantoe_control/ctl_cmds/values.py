@@ -8,6 +8,7 @@ double parameter instead of failing with a type mismatch.
 
 from __future__ import annotations
 
+import array
 import math
 import re
 from typing import Any
@@ -152,7 +153,7 @@ def _as_int(value: Any, name: str) -> int:
 
 def format_value(value: Any) -> str:
     """One parameter value as YAML text (what `param get` prints)."""
-    if isinstance(value, tuple):
+    if isinstance(value, tuple | array.array):  # rclpy gives double/int arrays as array.array
         value = list(value)
     if isinstance(value, float):
         return _format_float(value)
