@@ -60,9 +60,17 @@ def test_user_command_on_path_and_helps(pkg: str, exe: str) -> None:
     assert "usage" in out.stdout.lower()
 
 
-def _start_node(exe: str) -> subprocess.Popen[str]:
+def _start_node(exe: str, name: str) -> subprocess.Popen[str]:
+    # A name of this test's own: another test run on the machine may share the domain id.
     return subprocess.Popen(
-        [str(_lib("exo_pantoe_control", exe)), "--ros-args", "--log-level", "warn"],
+        [
+            str(_lib("exo_pantoe_control", exe)),
+            "--ros-args",
+            "--log-level",
+            "warn",
+            "-r",
+            f"__node:={name}",
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -93,9 +101,10 @@ def _wait_up(proc: subprocess.Popen[str], node: str, timeout: float = 20.0) -> N
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 @pytest.mark.parametrize("exe", NODES["exo_pantoe_control"])
 def test_node_stops_on_signal_with_status_0(exe: str, sig: signal.Signals) -> None:
-    proc = _start_node(exe)
+    name = f"{exe}_{os.getpid()}_{sig.name.lower()}"
+    proc = _start_node(exe, name)
     try:
-        _wait_up(proc, exe)
+        _wait_up(proc, name)
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=2.0)
     finally:

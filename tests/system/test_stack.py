@@ -186,4 +186,8 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
     last_answered = commands[-1].answers_tick
     after = [s for s in samples if s.tick > last_answered + 10]
     assert after, "the HAL published nothing after the controller died"
-    assert all(abs(s.motor_current) < 0.05 for s in after), "current not zero 10 ticks after loss"
+    worst = max(after, key=lambda s: abs(s.motor_current))
+    assert abs(worst.motor_current) < 0.05, (
+        f"current {worst.motor_current:.3f} A at tick {worst.tick}, last answered tick "
+        f"{last_answered}: not zero 10 ticks after the loss"
+    )

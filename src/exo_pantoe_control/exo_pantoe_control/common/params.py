@@ -8,6 +8,7 @@ a message naming the field and its allowed range.
 
 from __future__ import annotations
 
+import array
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -40,6 +41,9 @@ class ParamSpec:
             if kind is float and not math.isfinite(value):
                 return f"{self.name}: must be finite, got {value!r}"
         elif kind is list:
+            # rclpy hands array parameters to the set-parameters callback as array.array
+            if isinstance(value, array.array):
+                value = list(value)
             if not isinstance(value, list | tuple):
                 return f"{self.name}: expected a list, got {value!r}"
         elif not isinstance(value, kind):

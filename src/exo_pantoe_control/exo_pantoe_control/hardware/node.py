@@ -37,7 +37,7 @@ from exo_pantoe_control.common.qos import (
     CLOCK_QOS,
     COMMAND_QOS,
     DIAGNOSTICS_QOS,
-    LATCHED_QOS,
+    ESTOP_READER_QOS,
     STATE_QOS,
 )
 from exo_pantoe_control.device import DEVICE, DeviceError
@@ -121,7 +121,7 @@ class HardwareNode(Node):
         self._loop: LoopThread | None = None
         self._prev_slot = -1
 
-        self.create_subscription(Bool, topics.ESTOP, self._on_estop_topic, LATCHED_QOS)
+        self.create_subscription(Bool, topics.ESTOP, self._on_estop_topic, ESTOP_READER_QOS)
         self.create_service(Trigger, topics.RESET_FAULT_SERVICE, self._srv_reset)
         self.create_service(Trigger, topics.CALIBRATE_SERVICE, self._srv_calibrate)
         self.create_service(Trigger, topics.ESTOP_SERVICE, self._srv_estop)

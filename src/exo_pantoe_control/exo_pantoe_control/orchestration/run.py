@@ -13,6 +13,8 @@ from .progress import ProgressBar
 from .scenario import Scenario, node_parameters
 from .stack import Stack, StackResult, git_commit, provenance, walked_strides
 
+FAILURE_GRACE = 0.5  # s of wall clock between a detected failure and the orderly stop
+
 
 def run_dir_of(bag: Path) -> Path:
     """Params files, logs and the calibration copy of a run: beside the bag, not in it (a
@@ -63,6 +65,10 @@ def run_stack(
         # Generous: even a slow machine walks faster than 0.05x real time in lockstep.
         budget = 60.0 + 40.0 * (scenario.strides + 1) * 1.2
         failure = stack.run_strides(scenario.strides, bar.update, timeout=budget)
+        if failure:
+            # Let the HAL's own safety (watchdog, lockstep timeout) act and be recorded before
+            # the orchestrator stops everything: the device must not depend on this script.
+            stack.linger(FAILURE_GRACE)
     except OrchestrationError as exc:
         failure = str(exc)
     finally:

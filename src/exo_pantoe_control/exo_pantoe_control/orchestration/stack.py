@@ -273,6 +273,11 @@ class Stack:
                     f"({self.status.stride}/{strides} strides)"
                 )
 
+    def linger(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.spin_once(0.05)
+
     def stop_all(self) -> dict[str, str]:
         results: dict[str, str] = {}
         for name in STOP_ORDER:
