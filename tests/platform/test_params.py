@@ -86,3 +86,12 @@ def test_live_change_refused_with_field_name() -> None:
         node.destroy_node()
     finally:
         rclpy.shutdown()
+
+
+def test_array_parameter_values_as_rclpy_hands_them() -> None:
+    """rclpy passes array parameters to the set callback as array.array."""
+    import array
+
+    pose = ParamSpec("pose", [0.0, 0.0], "angles [rad]")
+    assert validate([pose], {"pose": array.array("d", [0.1, 0.0])}) == []
+    assert validate(SPECS, {"joints": ["ankle", "knee"]}) != []
