@@ -27,6 +27,11 @@ class CountingPublisher:
         self._pub.publish(msg)
         self.count += 1
 
+    def publish_bytes(self, data: bytes) -> None:
+        """Publish CDR bytes packed with `seq = self.count` (no message object needed)."""
+        self._pub.publish(data)
+        self.count += 1
+
     def subscription_count(self) -> int:
         return int(self._pub.get_subscription_count())
 

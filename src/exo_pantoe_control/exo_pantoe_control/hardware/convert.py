@@ -14,6 +14,7 @@ from std_msgs.msg import Header
 
 from exo_pantoe_control.hardware.backend import GroundTruth
 from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples
+from exo_pantoe_control.hardware.wire import FixedCodec
 from exo_pantoe_msgs.msg import FootSensors, SeaState, SimGroundTruth
 
 _NS = 1_000_000_000
@@ -76,6 +77,40 @@ def ground_truth(samples: TickSamples, seq: int = 0) -> SimGroundTruth | None:
     for name in _GT_FIELDS:
         setattr(msg, name, getattr(gt, name))
     return msg
+
+
+# CDR packers for the per-tick messages (hardware/wire.py says why); byte-identical to what DDS
+# delivers for the message objects above.
+_SEA_CODECS = {j: FixedCodec(SeaState, j) for j in ("ankle", "toe")}
+_FOOT_CODEC = FixedCodec(FootSensors, "foot")
+_GT_CODEC = FixedCodec(SimGroundTruth, "")
+
+
+def pack_sea_state(sample: JointSample, seq: int) -> bytes:
+    values = [seq, *(getattr(sample, name) for name in _SEA_FIELDS)]
+    return _SEA_CODECS[sample.joint].pack(sample.stamp_ns, values)
+
+
+def pack_foot_sensors(sample: FootSample, seq: int) -> bytes:
+    return _FOOT_CODEC.pack(
+        sample.stamp_ns,
+        (
+            seq,
+            sample.tick,
+            sample.heel_force,
+            sample.forefoot_force,
+            sample.toe_force,
+            sample.vertical_load,
+        ),
+    )
+
+
+def pack_ground_truth(samples: TickSamples, seq: int) -> bytes | None:
+    gt = samples.ground_truth
+    if gt is None:
+        return None
+    values = [seq, samples.tick, *(getattr(gt, name) for name in _GT_FIELDS)]
+    return _GT_CODEC.pack(samples.stamp_ns, values)
 
 
 def joint_state(samples: TickSamples) -> JointState:

@@ -24,7 +24,7 @@ from ..gait_phase.node import to_msg as phase_msg
 from ..gait_phase.offline import foot_forces
 from ..hardware import convert
 from ..hardware.core import HalCommand
-from ..impedance.node import command_msg, phase_from_msg, sample_from_msg, state_msg
+from ..impedance.node import command_msg, phase_from_msg, state_msg
 from ..recording.writer import BagWriter
 from .compose import compose
 from .errors import OrchestrationError
@@ -46,16 +46,17 @@ TYPES = {
 }
 
 
-def _ns(stamp: Any) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
 class _Topic:
     """Sets `seq` as CountingPublisher does and writes the serialized message."""
 
     def __init__(self, writer: BagWriter, topic: str, type_name: str, counted: bool = True):
         writer.add_topic(topic, type_name)
         self.writer, self.topic, self.counted, self.count = writer, topic, counted, 0
+
+    def write_bytes(self, data: bytes, log_ns: int) -> None:
+        """`data` was packed with `seq = self.count`."""
+        self.count += 1
+        self.writer.write(self.topic, data, log_ns)
 
     def write(self, msg: Any, log_ns: int) -> None:
         if self.counted:
@@ -144,25 +145,30 @@ def _latched_fault(core: Any) -> str:
 
 def _tick(comp: Any, samples: Any, out: dict[str, _Topic]) -> dict[str, HalCommand]:
     log_ns = samples.stamp_ns
-    sea = {j: convert.sea_state(samples.joints[j]) for j in samples.joints}
+    # The HAL's messages, packed exactly as the HAL node publishes them.
     for j in ("ankle", "toe"):
-        out[topics.SEA_STATE[j]].write(sea[j], log_ns)
-    foot = convert.foot_sensors(samples.foot)
-    out[topics.FOOT_SENSORS].write(foot, log_ns)
+        topic = out[topics.SEA_STATE[j]]
+        topic.write_bytes(convert.pack_sea_state(samples.joints[j], topic.count), log_ns)
+    topic = out[topics.FOOT_SENSORS]
+    topic.write_bytes(convert.pack_foot_sensors(samples.foot, topic.count), log_ns)
     out[topics.JOINT_STATES].write(convert.joint_state(samples), log_ns)
-    truth = convert.ground_truth(samples)
+    topic = out[topics.GROUND_TRUTH]
+    truth = convert.pack_ground_truth(samples, topic.count)
     if truth is not None:
-        out[topics.GROUND_TRUTH].write(truth, log_ns)
+        topic.write_bytes(truth, log_ns)
 
     phase = None
     if comp.detector is not None:
-        # The node pairs FootSensors and SeaState of one tick from the messages' own fields.
-        t = float(foot.header.stamp.sec) + 1e-9 * float(foot.header.stamp.nanosec)
+        # What the detector node takes from the FootSensors / SeaState messages of one tick:
+        # the same float64 and integer values (CDR carries them bit for bit), the same time.
+        foot = samples.foot
+        sec, nanosec = divmod(foot.stamp_ns, 1_000_000_000)
+        t = float(sec) + 1e-9 * float(nanosec)
         paired = comp.pairer.foot(int(foot.tick), t, foot_forces(foot))
         for j in ("ankle", "toe"):
             if j in comp.pairer.streams:
-                angle = float(sea[j].joint_angle)
-                paired = comp.pairer.joint(j, int(sea[j].tick), angle) or paired
+                js = samples.joints[j]
+                paired = comp.pairer.joint(j, int(js.tick), float(js.joint_angle)) or paired
         if paired is not None:
             result = comp.detector.update(paired)
             msg = phase_msg(result)
@@ -171,12 +177,12 @@ def _tick(comp: Any, samples: Any, out: dict[str, _Topic]) -> dict[str, HalComma
 
     replies: dict[str, HalCommand] = {}
     for joint, ctrl in comp.controllers.items():
-        msg = sea[joint]
-        current, data = ctrl.update(sample_from_msg(msg), phase)
-        cmd = command_msg(joint, msg.header.stamp, int(msg.tick), current)
-        out[topics.MOTOR_COMMAND[joint]].write(cmd, _ns(msg.header.stamp))
-        out[topics.CONTROLLER_STATE[joint]].write(
-            state_msg(joint, msg.header.stamp, data), _ns(msg.header.stamp)
-        )
+        sample = samples.joints[joint]
+        # The controller reads the SeaState fields, which equal the JointSample's.
+        current, data = ctrl.update(sample, phase)
+        stamp = convert.stamp(sample.stamp_ns)
+        cmd = command_msg(joint, stamp, int(sample.tick), current)
+        out[topics.MOTOR_COMMAND[joint]].write(cmd, log_ns)
+        out[topics.CONTROLLER_STATE[joint]].write(state_msg(joint, stamp, data), log_ns)
         replies[joint] = HalCommand(int(cmd.mode), float(cmd.current), int(cmd.answers_tick))
     return replies
