@@ -52,11 +52,20 @@ def _add_params(p: argparse.ArgumentParser) -> None:
             default=getattr(d, name),
             help=f"{text} (default %(default)s)",
         )
+    p.add_argument(
+        "--free-ankle-in-heel-phase",
+        action="store_true",
+        help="let the ankle spring act from heel strike (default: ankle locked until foot strike)",
+    )
     p.add_argument("--rtol", type=float, default=1e-10, help="integrator relative tolerance")
 
 
 def _params(ns: argparse.Namespace) -> WalkerParams:
-    return WalkerParams(foot=ns.foot, **{k: getattr(ns, k) for k in PARAM_OPTIONS})
+    return WalkerParams(
+        foot=ns.foot,
+        lock_ankle_in_heel_phase=not ns.free_ankle_in_heel_phase,
+        **{k: getattr(ns, k) for k in PARAM_OPTIONS},
+    )
 
 
 def _linspace(text: str) -> list[float]:

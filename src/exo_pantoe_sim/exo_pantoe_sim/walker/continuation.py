@@ -25,7 +25,12 @@ def _anchor(foot: str) -> tuple[WalkerParams, FloatArray]:
 
 
 def _numeric(p: WalkerParams) -> dict[str, float]:
-    return {f.name: float(getattr(p, f.name)) for f in fields(p) if f.name != "foot"}
+    values = {f.name: getattr(p, f.name) for f in fields(p)}
+    return {
+        k: float(v)
+        for k, v in values.items()
+        if isinstance(v, int | float) and not isinstance(v, bool)
+    }
 
 
 def continue_gait(

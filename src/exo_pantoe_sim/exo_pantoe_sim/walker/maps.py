@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .continuation import continue_gait, find_gait_anywhere
+from .continuation import continue_gait
 from .disturbance import max_disturbance
 from .errors import GaitNotFoundError, SimulationError
 from .gait import Gait, default_guess, find_gait
@@ -37,13 +37,14 @@ class Cell:
     note: str
 
 
-def _row(args: tuple[dict[str, Any], float, list[float], float]) -> list[Cell]:
-    """One foot length: continuation in foot length from the base walker to the ratio nearest the
-    base ratio, then along the ratios outward, each Newton start the neighbour's fixed point."""
-    base_fields, length, ratios, rtol = args
-    base = WalkerParams(**base_fields)
+def gaits_along_ratios(
+    base: WalkerParams, length: float, ratios: list[float], rtol: float
+) -> list[Gait | str]:
+    """Fixed points at one foot length: continuation in foot length from the base walker to the
+    ratio nearest the base ratio, then along the ratios outward, each Newton start the
+    neighbour's fixed point. A string is the reason where no gait was found."""
     i0 = min(range(len(ratios)), key=lambda i: abs(ratios[i] - base.foot_ratio))
-    cells: list[Cell | None] = [None] * len(ratios)
+    out: list[Gait | str] = ["not reached"] * len(ratios)
     try:
         start = continue_gait(
             base.with_(foot_length=length, foot_ratio=ratios[i0]),
@@ -63,13 +64,24 @@ def _row(args: tuple[dict[str, Any], float, list[float], float]) -> list[Cell]:
             try:
                 g = find_gait(p, guess=z, rtol=rtol, tol=1e-8, central=False)
                 z = g.z
-                lam = float(np.max(np.abs(g.eigenvalues)))
-                cells[i] = Cell(p.foot, length, ratios[i], g.speed, lam, g.period, "ok")
+                out[i] = g
             except (GaitNotFoundError, SimulationError) as exc:
-                cells[i] = Cell(
-                    p.foot, length, ratios[i], math.nan, math.nan, math.nan, str(exc)[:120]
-                )
-    return [c for c in cells if c is not None]
+                out[i] = str(exc)[:120]
+    return out
+
+
+def _row(args: tuple[dict[str, Any], float, list[float], float]) -> list[Cell]:
+    base_fields, length, ratios, rtol = args
+    cells = []
+    for ratio, g in zip(
+        ratios, gaits_along_ratios(WalkerParams(**base_fields), length, ratios, rtol), strict=True
+    ):
+        if isinstance(g, str):
+            cells.append(Cell(base_fields["foot"], length, ratio, math.nan, math.nan, math.nan, g))
+        else:
+            lam = float(np.max(np.abs(g.eigenvalues)))
+            cells.append(Cell(g.params.foot, length, ratio, g.speed, lam, g.period, "ok"))
+    return cells
 
 
 def _progress(done: int, total: int, label: str) -> None:
@@ -138,11 +150,15 @@ class DisturbancePoint:
     note: str
 
 
-def _disturbance_task(args: tuple[dict[str, Any], float, int, float, float]) -> DisturbancePoint:
-    base_fields, ratio, steps, dh, rtol = args
+def _disturbance_task(
+    args: tuple[dict[str, Any], float, FloatArray | str, int, float, float],
+) -> DisturbancePoint:
+    base_fields, ratio, z, steps, dh, rtol = args
     p = WalkerParams(**base_fields).with_(foot_ratio=ratio)
+    if isinstance(z, str):
+        return DisturbancePoint(p.foot, ratio, math.nan, math.nan, math.nan, z)
     try:
-        g: Gait = find_gait_anywhere(p, rtol=rtol)
+        g: Gait = find_gait(p, guess=z, rtol=rtol)
         d = max_disturbance(g, dh=dh, tol=dh / 16, steps=steps)
         return DisturbancePoint(
             p.foot, ratio, g.speed, d.max_height, d.first_failure, str(d.failure_reason)
@@ -161,8 +177,14 @@ def disturbance_map(
     rtol: float = 1e-9,
     progress: bool = True,
 ) -> list[DisturbancePoint]:
-    """Maximal step-down vs foot ratio at the base foot length (Fig. 4 or 5)."""
-    tasks = [(base.__dict__, float(r), steps, dh, rtol) for r in ratios]
+    """Maximal step-down vs foot ratio at the base foot length (Fig. 4 or 5); the gaits are
+    found first by continuation along the ratios, then the trials run in parallel."""
+    ratio_list = [float(r) for r in ratios]
+    gaits = gaits_along_ratios(base, base.foot_length, ratio_list, rtol)
+    tasks = [
+        (base.__dict__, r, g if isinstance(g, str) else g.z, steps, dh, rtol)
+        for r, g in zip(ratio_list, gaits, strict=True)
+    ]
     return _run(_disturbance_task, tasks, processes, f"disturbance ({base.foot})", progress)
 
 
@@ -201,10 +223,14 @@ def plot_velocity_maps(path: Path, rigid: list[Cell], segmented: list[Cell]) -> 
     if gr.shape == gs.shape:
         panels.append((gs - gr, "(c) segmented - rigid"))
     for ax, (grid, title) in zip(axes, panels, strict=False):
-        mesh = ax.pcolormesh(
-            rr, lr, grid, shading="nearest", cmap="viridis" if "-" not in title else "RdBu_r"
-        )
-        fig.colorbar(mesh, ax=ax, label="walking velocity [sqrt(g l)]")
+        if "-" in title:  # the difference: a diverging map centred on zero
+            m = float(np.nanmax(np.abs(grid))) if np.isfinite(grid).any() else 1.0
+            mesh = ax.pcolormesh(rr, lr, grid, shading="nearest", cmap="RdBu_r", vmin=-m, vmax=m)
+            label = "velocity difference [sqrt(g l)]"
+        else:
+            mesh = ax.pcolormesh(rr, lr, grid, shading="nearest", cmap="viridis")
+            label = "walking velocity [sqrt(g l)]"
+        fig.colorbar(mesh, ax=ax, label=label)
         ax.set_xlabel("foot ratio (heel-ankle / ankle-toe tip)")
         ax.set_ylabel("foot length [l]")
         ax.set_title(title)

@@ -34,6 +34,7 @@ class WalkerParams:
     toe_stiffness: float = 0.05  # k / (m_leg g l)
     slope: float = 0.04  # rad, downhill
     max_leg_angle: float = 1.0  # rad from the slope normal; beyond it the walker has fallen
+    lock_ankle_in_heel_phase: bool = True  # stance ankle locked from heel strike to foot strike
 
     def __post_init__(self) -> None:
         self.validate()
@@ -44,7 +45,9 @@ class WalkerParams:
             raise WalkerParameterError(f"foot must be one of {FOOT_KINDS}, got {self.foot!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name != "foot" and not (isinstance(value, int | float) and math.isfinite(value)):
+            if f.name in ("foot", "lock_ankle_in_heel_phase"):
+                continue
+            if not (isinstance(value, int | float) and math.isfinite(value)):
                 raise WalkerParameterError(f"{f.name} must be a finite number, got {value!r}")
         _check("foot_length", self.foot_length, 0.0, 1.0)
         _check("foot_ratio", self.foot_ratio, 0.0, 10.0)

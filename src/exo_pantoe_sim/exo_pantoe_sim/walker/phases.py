@@ -34,17 +34,25 @@ def _xy(point: Point) -> tuple[Constraint, Constraint]:
     return Constraint("x", 0, point), Constraint("y", 0, point)
 
 
-def stance_constraints(foot: FootKind, phase: Phase) -> tuple[Constraint, ...]:
-    """xi(q) of a phase: stance contacts, stance toe lock where the foot is rigid, swing locks."""
+def stance_constraints(
+    foot: FootKind, phase: Phase, lock_ankle_in_heel_phase: bool = True
+) -> tuple[Constraint, ...]:
+    """xi(q) of a phase: stance contacts, stance toe lock where the foot is rigid, swing locks.
+
+    With lock_ankle_in_heel_phase the stance ankle stays locked from heel strike until foot
+    strike (the foot rolls on its heel with the leg); otherwise its spring acts from heel strike.
+    """
     lock_toe = (Constraint("lock_toe", 0),)
-    lock_ankle = Constraint("lock_foot", 0)
+    lock_ankle: tuple[Constraint, ...] = (
+        (Constraint("lock_foot", 0),) if lock_ankle_in_heel_phase else ()
+    )
     heel, joint, tip = Point.HEEL, Point.TOE_JOINT, Point.TOE_TIP
     table: dict[tuple[str, Phase], tuple[Constraint, ...]] = {
         ("point", Phase.PIVOT): (*_xy(Point.ANKLE), Constraint("lock_foot", 0), *lock_toe),
-        ("rigid", Phase.HEEL): (*_xy(heel), lock_ankle, *lock_toe),
+        ("rigid", Phase.HEEL): (*_xy(heel), *lock_ankle, *lock_toe),
         ("rigid", Phase.FLAT): (*_xy(heel), Constraint("y", 0, tip), *lock_toe),
         ("rigid", Phase.TOE_TIP): (*_xy(tip), *lock_toe),
-        ("segmented", Phase.HEEL): (*_xy(heel), lock_ankle, *lock_toe),
+        ("segmented", Phase.HEEL): (*_xy(heel), *lock_ankle, *lock_toe),
         ("segmented", Phase.FLAT): (*_xy(heel), Constraint("y", 0, joint), Constraint("y", 0, tip)),
         ("segmented", Phase.TOE_JOINT): (*_xy(joint), Constraint("y", 0, tip)),
         ("segmented", Phase.TOE_TIP): _xy(tip),

@@ -140,7 +140,7 @@ class Simulator:
         res.phases.append((phase, t))
         scale = max(self.kin.total_mass, 1e-12)
         while True:
-            cons = stance_constraints(foot, phase)
+            cons = stance_constraints(foot, phase, self.params.lock_ankle_in_heel_phase)
             lost = self._tensile(q, v, cons, use_impulse=None)
             if lost is not None:
                 nxt = release(foot, phase, cons[lost].point)
@@ -306,7 +306,7 @@ class Simulator:
         foot = self.params.foot
         phase = Phase.FLAT
         for _ in range(3):
-            cons = stance_constraints(foot, phase)
+            cons = stance_constraints(foot, phase, self.params.lock_ankle_in_heel_phase)
             v_plus, imp = self.dyn.impact(q, v, cons)
             lost = self._tensile(q, v_plus, cons, use_impulse=imp)
             if lost is None:
@@ -321,7 +321,8 @@ class Simulator:
         self, res: StepResult, q: FloatArray, v: FloatArray, *, t: float, x_hip0: float
     ) -> StepResult:
         phase = first_phase(self.params.foot)
-        cons = tuple(c.swapped() for c in stance_constraints(self.params.foot, phase))
+        lock = self.params.lock_ankle_in_heel_phase
+        cons = tuple(c.swapped() for c in stance_constraints(self.params.foot, phase, lock))
         heel = self.kin.point(q, 1, Point.HEEL)
         res.step_length = float(heel[0])
         res.hip_advance = float(q[0] - x_hip0)
