@@ -57,3 +57,27 @@ def test_cli_gait_json_for_point_feet(capsys: pytest.CaptureFixture[str]) -> Non
     assert out["period"] == pytest.approx(PERIOD, abs=1e-4)
     assert out["max_abs_eigenvalue"] == pytest.approx(EIG, abs=2e-3)
     assert out["speed"] == pytest.approx(out["step_length"] / out["period"], rel=1e-6)
+
+
+def test_compass_gait_matches_goswami() -> None:
+    """Second anchor: Goswami et al.'s compass gait (m_h / m = 2, masses at leg centres, slope
+    3 deg). Their fixed point, angles from the vertical in rad and rates in rad/s for l = 1 m,
+    g = 9.81 m/s^2, is (0.2187, -0.3234, -0.3772, -1.0918); from the slope normal that is
+    +-0.2711, and in sqrt(l/g) units the stance and swing rates are -0.3486 and -0.1204."""
+    from exo_pantoe_sim.walker import WalkerParams
+
+    p = WalkerParams(
+        foot="point",
+        foot_length=0.0,
+        hip_mass=2.0,
+        leg_mass=1.0,
+        foot_mass=0.0,
+        slope=np.deg2rad(3.0),
+    )
+    g = find_gait(p, guess=np.array([0.27, -0.27, -0.35, -0.12]))
+    root_g = np.sqrt(9.81)
+    np.testing.assert_allclose(
+        g.z[:2], [0.2187 + np.deg2rad(3), -0.3234 + np.deg2rad(3)], atol=2e-4
+    )
+    np.testing.assert_allclose(g.z[2:], [-1.0918 / root_g, -0.3772 / root_g], atol=5e-4)
+    assert g.stable

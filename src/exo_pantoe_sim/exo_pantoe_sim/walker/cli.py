@@ -81,8 +81,14 @@ def _linspace(text: str) -> list[float]:
         ) from exc
 
 
+def _guess(ns: argparse.Namespace) -> np.ndarray | None:
+    if ns.guess is None:
+        return None
+    return np.array(_linspace(ns.guess))
+
+
 def _cmd_gait(ns: argparse.Namespace) -> int:
-    g = find_gait_anywhere(_params(ns), rtol=ns.rtol)
+    g = find_gait_anywhere(_params(ns), guess=_guess(ns), rtol=ns.rtol)
     d = g.as_dict()
     if ns.json:
         print(json.dumps(d))
@@ -97,7 +103,7 @@ def _cmd_gait(ns: argparse.Namespace) -> int:
 
 
 def _cmd_disturbance(ns: argparse.Namespace) -> int:
-    g = find_gait_anywhere(_params(ns), rtol=ns.rtol)
+    g = find_gait_anywhere(_params(ns), guess=_guess(ns), rtol=ns.rtol)
     r = max_disturbance(g, dh=ns.dh, h_max=ns.h_max, tol=ns.tol, steps=ns.steps)
     if ns.json:
         print(json.dumps({"speed": g.speed, **r.as_dict()}))
@@ -145,6 +151,8 @@ def build_parser() -> argparse.ArgumentParser:
     g = sub.add_parser("gait", help="period-one fixed point: state, period, speed, eigenvalues")
     _add_params(g)
     g.add_argument("--json", action="store_true", help="print one JSON object")
+    guess_help = "Newton start z, comma-separated (see docs/walker.md); default: a known gait"
+    g.add_argument("--guess", default=None, help=guess_help)
     d = sub.add_parser("disturbance", help="maximal allowable single step-down")
     _add_params(d)
     d.add_argument("--steps", type=int, default=30, help="further steps that must not fail")
@@ -152,6 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--h-max", type=float, default=0.05, help="largest step-down tried [l]")
     d.add_argument("--tol", type=float, default=2e-5, help="bisection resolution [l]")
     d.add_argument("--json", action="store_true")
+    d.add_argument("--guess", default=None, help=guess_help)
     m = sub.add_parser("map", help="Fig. 3 (velocity) or Figs. 4-5 (disturbance) sweeps, CSV + PNG")
     _add_params(m)
     m.add_argument("kind", choices=("velocity", "disturbance"))
