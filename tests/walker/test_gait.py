@@ -34,3 +34,17 @@ def test_newton_reports_failure_far_from_a_gait() -> None:
             guess=np.array([0.6, 0.6, -0.6, -2.0, -2.0, 0.5]),
             max_iter=3,
         )
+
+
+def test_free_ankle_soft_spring_gait_has_no_push_off_so_both_feet_agree() -> None:
+    """docs/walker.md, assumption 3: with the ankle free from heel strike only soft ankles walk,
+    and then the stance foot stays flat until the next heel strike."""
+    guess = np.array([0.2567, 0.2567, -0.2091, -0.3386, -3.8386, -0.3711])
+    speeds = []
+    for foot in ("rigid", "segmented"):
+        p = WalkerParams(foot=foot, lock_ankle_in_heel_phase=False, ankle_stiffness=0.2, slope=0.05)
+        g = find_gait(p, guess=guess, rtol=1e-9)
+        assert g.stable
+        assert [ph.value for ph, _ in g.step.phases] == ["heel", "flat"]
+        speeds.append(g.speed)
+    assert speeds[0] == pytest.approx(speeds[1], abs=1e-7)
