@@ -15,7 +15,9 @@ mkdir -p bags/reference
 mv "$bag" bags/reference/active_toe_seed1
 mv bags/reference/active_toe_seed1/"$(basename "$bag")"_0.mcap bags/reference/active_toe_seed1/active_toe_seed1_0.mcap
 sed -i "s/$(basename "$bag")_0.mcap/active_toe_seed1_0.mcap/" bags/reference/active_toe_seed1/metadata.yaml
-commit=$(git describe --always --dirty --abbrev=40)
+commit=$(git rev-parse HEAD)
+changed=$(git status --porcelain --untracked-files=no | awk '{print $2}' | tr '\n' ' ')
+[ -z "$changed" ] || commit="$commit (plus uncommitted changes in: $changed)"
 cat > bags/README.md <<EOT
 # bags/
 
