@@ -3,8 +3,8 @@
 Baseline: one Poincare-map evaluation (one step of the default segmented walker, integrated at
 the analysis tolerance) in the same run; every figure is printed as a multiple of it.
 A 20x20 map per foot would take too long to run inside `make bench` on a shared 2-core machine,
-so one map row of 4 cells is measured (1 process) and the cost is extrapolated to 400 cells per
-foot, both feet, spread over 2 processes; the printout says so. Times are CPU seconds of this
+so one map row of 5 cells across the whole ratio range is measured (1 process) and the
+cost is extrapolated to 400 cells per foot, both feet, spread over 2 processes; the printout says so. Times are CPU seconds of this
 process (time.process_time): on a shared machine wall time mostly measures the other tenants.
 """
 
@@ -25,6 +25,8 @@ from exo_pantoe_sim.walker.maps import velocity_map  # noqa: E402
 
 GOAL_FIXED_POINT_S = 10.0
 GOAL_MAP_MIN = 30.0  # a 20x20 map of both feet on 2 cores
+# one map row over the whole ratio range, so cells without a gait (costly Newton failures) count
+RATIOS = [0.1, 0.3, 0.5, 0.7, 0.9]
 
 
 def main() -> dict[str, float]:
@@ -46,7 +48,7 @@ def main() -> dict[str, float]:
     cells = velocity_map(
         params,
         [params.foot_length],
-        [0.28, 0.3, 0.32, 0.34],
+        RATIOS,
         processes=1,
         rtol=1e-8,
         progress=False,
@@ -63,7 +65,7 @@ def main() -> dict[str, float]:
             f"< {GOAL_FIXED_POINT_S} s",
             "met" if fixed_s < GOAL_FIXED_POINT_S else "not met",
         ),
-        ("map cell (measured, 4-cell row)", cell_s, cell_s / step_s, "", ""),
+        ("map cell (measured, 5-cell row)", cell_s, cell_s / step_s, "", ""),
         (
             "20x20 map, both feet, 2 procs [min]",
             map_min,
