@@ -4,8 +4,9 @@ Baseline: one Poincare-map evaluation (one step of the default segmented walker,
 the analysis tolerance) in the same run; every figure is printed as a multiple of it.
 A 20x20 map per foot would take too long to run inside `make bench` on a shared 2-core machine,
 so one map row of 5 cells across the whole ratio range is measured (1 process) and the
-cost is extrapolated to 400 cells per foot, both feet, spread over 2 processes; the printout says so. Times are CPU seconds of this
-process (time.process_time): on a shared machine wall time mostly measures the other tenants.
+cost is extrapolated to 400 cells per foot, both feet, spread over 2 processes; the printout
+says so. Times are CPU seconds of this process (time.process_time): on a shared machine wall
+time mostly measures the other tenants.
 """
 
 from __future__ import annotations
