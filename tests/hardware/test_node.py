@@ -139,8 +139,15 @@ class Harness:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.hal)
         self.executor.add_node(self.probe)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._spin, daemon=True)
         self.thread.start()
+
+    def _spin(self) -> None:
+        # Short slices until asked to stop (as node_main does): shutting an executor down while
+        # another thread blocks in it races inside rclpy.
+        while not self._stop.is_set():
+            self.executor.spin_once(timeout_sec=0.05)
 
     @property
     def backend(self) -> ScriptedBackend:
@@ -160,8 +167,9 @@ class Harness:
 
     def close(self) -> None:
         # Destroying entities while another thread spins races in rclpy: stop spinning first.
-        self.executor.shutdown(timeout_sec=2.0)
+        self._stop.set()
         self.thread.join(timeout=2.0)
+        self.executor.shutdown(timeout_sec=2.0)
         self.hal.finalize()
         self.hal.destroy_node()
         self.probe.destroy_node()
