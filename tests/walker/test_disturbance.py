@@ -29,3 +29,13 @@ def test_bad_sweep_settings_name_the_field(garcia_gait: Gait) -> None:
         max_disturbance(garcia_gait, dh=0.0)
     with pytest.raises(WalkerParameterError, match="steps"):
         max_disturbance(garcia_gait, steps=0)
+
+
+def test_unstable_gait_is_refused(garcia_gait: Gait) -> None:
+    import dataclasses
+
+    import numpy as np
+
+    unstable = dataclasses.replace(garcia_gait, eigenvalues=np.array([1.2 + 0j, 0.1 + 0j]))
+    with pytest.raises(WalkerParameterError, match="stable"):
+        max_disturbance(unstable)

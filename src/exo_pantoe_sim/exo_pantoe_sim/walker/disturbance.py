@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .errors import WalkerParameterError
 from .gait import Gait
 from .simulate import Simulator, walk
@@ -59,6 +61,11 @@ def max_disturbance(
         raise WalkerParameterError(f"tol must be in (0, dh = {dh}], got {tol}")
     if steps < 1:
         raise WalkerParameterError(f"steps must be >= 1, got {steps}")
+    if not gait.stable:
+        lam = float(np.max(np.abs(gait.eigenvalues)))
+        raise WalkerParameterError(
+            f"gait must be stable (max |eigenvalue| < 1, got {lam:.3f}): no cycle to return to"
+        )
     sim = sim or Simulator(gait.params)
     trials: list[tuple[float, bool, str | None]] = []
     lo, hi, reason = 0.0, float("inf"), None

@@ -145,6 +145,7 @@ class DisturbancePoint:
     foot: str
     foot_ratio: float
     speed: float
+    max_abs_eigenvalue: float
     max_height: float
     first_failure: float
     note: str
@@ -155,16 +156,20 @@ def _disturbance_task(
 ) -> DisturbancePoint:
     base_fields, ratio, z, steps, dh, rtol = args
     p = WalkerParams(**base_fields).with_(foot_ratio=ratio)
+    nan = math.nan
     if isinstance(z, str):
-        return DisturbancePoint(p.foot, ratio, math.nan, math.nan, math.nan, z)
+        return DisturbancePoint(p.foot, ratio, nan, nan, nan, nan, z)
     try:
         g: Gait = find_gait(p, guess=z, rtol=rtol)
+        lam = float(np.max(np.abs(g.eigenvalues)))
+        if not g.stable:  # no limit cycle to return to: a tolerance would be meaningless
+            return DisturbancePoint(p.foot, ratio, g.speed, lam, nan, nan, "unstable gait")
         d = max_disturbance(g, dh=dh, tol=dh / 16, steps=steps)
         return DisturbancePoint(
-            p.foot, ratio, g.speed, d.max_height, d.first_failure, str(d.failure_reason)
+            p.foot, ratio, g.speed, lam, d.max_height, d.first_failure, str(d.failure_reason)
         )
     except (GaitNotFoundError, SimulationError) as exc:
-        return DisturbancePoint(p.foot, ratio, math.nan, math.nan, math.nan, str(exc)[:120])
+        return DisturbancePoint(p.foot, ratio, nan, nan, nan, nan, str(exc)[:120])
 
 
 def disturbance_map(
