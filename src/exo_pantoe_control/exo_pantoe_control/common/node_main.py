@@ -11,6 +11,7 @@ orchestrator can name it.
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -25,9 +26,19 @@ from rclpy.signals import SignalHandlerOptions
 SPIN_SLICE = 0.1  # s: how long a stop request may wait for the loop to notice it
 
 
+def default_executor() -> Executor:
+    """rclpy's EventsExecutor (C++ dispatch, a fraction of SingleThreadedExecutor's per-callback
+    cost) unless EXO_PANTOE_EXECUTOR=single asks for the classic one."""
+    if os.environ.get("EXO_PANTOE_EXECUTOR", "events") == "single":
+        return SingleThreadedExecutor()
+    from rclpy.experimental import EventsExecutor
+
+    return EventsExecutor()
+
+
 def run(
     node_factory: Callable[[], Node],
-    executor_factory: Callable[[], Executor] = SingleThreadedExecutor,
+    executor_factory: Callable[[], Executor] = default_executor,
     args: list[str] | None = None,
 ) -> None:
     """Create the node, spin it until a stop request, finalise it, exit 0."""
