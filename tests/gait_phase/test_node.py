@@ -9,7 +9,6 @@ import itertools
 import math
 import threading
 import time
-from collections.abc import Callable
 from typing import Any
 
 import pytest
@@ -17,6 +16,7 @@ import pytest
 from exo_pantoe_control.gait_phase import cli
 from exo_pantoe_control.gait_phase.detector import GaitPhaseDetector
 from exo_pantoe_control.gait_phase.params import DetectorParams
+from tests.rosutil import wait_for
 
 from . import synthetic as syn
 from .bagmaker import stamp_of, via_stamp
@@ -39,15 +39,6 @@ from exo_pantoe_control.gait_phase.node import GaitPhaseDetectorNode  # noqa: E4
 from exo_pantoe_msgs.msg import FootSensors, GaitPhase, SeaState  # noqa: E402
 
 OK = TransitionCallbackReturn.SUCCESS
-
-
-def wait_for(cond: Callable[[], bool], timeout: float = 5.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.002)
-    return cond()
 
 
 class Rig:

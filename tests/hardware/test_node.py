@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import functools
 import threading
-import time
 from collections.abc import Callable, Iterator
 from typing import Any
 
 import pytest
 
 from exo_pantoe_control.safety import Status
+from tests.rosutil import wait_for
 
 from .hal_fakes import ScriptedBackend
 
@@ -38,15 +38,6 @@ from exo_pantoe_msgs.msg import MotorCommand, SeaState  # noqa: E402
 
 OK = TransitionCallbackReturn.SUCCESS
 FAIL = TransitionCallbackReturn.FAILURE
-
-
-def wait_for(cond: Callable[[], bool], timeout: float = 5.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.01)
-    return cond()
 
 
 class Probe(Node):

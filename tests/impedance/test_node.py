@@ -4,11 +4,12 @@ gating and DISABLED on deactivate, live parameter validation. No timing assertio
 from __future__ import annotations
 
 import threading
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from typing import Any
 
 import pytest
+
+from tests.rosutil import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -27,15 +28,6 @@ from exo_pantoe_control.impedance.node import ImpedanceControllerNode  # noqa: E
 from exo_pantoe_msgs.msg import ControllerState, GaitPhase, MotorCommand, SeaState  # noqa: E402
 
 OK = TransitionCallbackReturn.SUCCESS
-
-
-def wait_for(cond: Callable[[], bool], timeout: float = 5.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.01)
-    return cond()
 
 
 class Probe(Node):
