@@ -252,12 +252,23 @@ def plot_disturbance(path: Path, series: dict[str, list[DisturbancePoint]]) -> N
 
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     for foot, pts in series.items():
-        ax.plot(
+        (line,) = ax.plot(
             [p.foot_ratio for p in pts],
             [100 * p.max_height for p in pts],
             "o-",
             label=f"{foot} foot",
         )
+        missing = [p.foot_ratio for p in pts if not math.isfinite(p.max_height)]
+        if missing:  # no stable gait there: marked on the axis, not interpolated over
+            ax.plot(
+                missing,
+                [0.0] * len(missing),
+                "x",
+                color=line.get_color(),
+                label=f"{foot}: no stable gait",
+            )
+    ax.set_xlim(0.05, 0.95)
+    ax.set_ylim(bottom=-0.1)
     ax.set_xlabel("foot ratio")
     ax.set_ylabel("max. step-down [% leg length]")
     ax.set_title("Maximal allowable ground disturbance (foot length 0.1875)")
