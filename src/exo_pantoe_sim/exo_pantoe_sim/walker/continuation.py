@@ -11,10 +11,6 @@ from .gait import Gait, default_guess, find_gait
 from .kinematics import FloatArray
 from .params import WalkerParams, simplest_walker
 
-# Known fixed points of the default walkers (section coordinates z, see Simulator.section_state),
-# found with this code; Newton polishes them, they only need to be close.
-KNOWN: dict[str, tuple[WalkerParams, FloatArray]] = {}
-
 
 def _anchor(foot: str) -> tuple[WalkerParams, FloatArray]:
     if foot == "point":
