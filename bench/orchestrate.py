@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -12,7 +13,11 @@ from typing import Any
 import yaml
 from rosbags.highlevel import AnyReader
 
-from bench import dds_baseline
+try:
+    from bench import dds_baseline
+except ModuleNotFoundError:  # run as `python bench/orchestrate.py`: the repo root is not on path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from bench import dds_baseline
 
 STRIDES = 3
 
@@ -68,7 +73,15 @@ def _realtime(out: Path, rate_hz: float) -> dict[str, float]:
             }
         )
     )
-    _, bag = _run(out, "--scenario", str(scenario))
+    try:
+        _, bag = _run(out, "--scenario", str(scenario))
+    except RuntimeError as exc:
+        # A failed realtime run (typically the watchdog on a loaded machine) is a result too.
+        print(f"realtime {rate_hz:.0f} Hz run failed: {str(exc).strip().splitlines()[-1]}")
+        bags = sorted(p for p in out.iterdir() if p.name.startswith(f"active_toe_rt{int(rate_hz)}"))
+        if not bags:
+            raise
+        bag = bags[-1]
     d = _hal_loop_diagnostics(bag)
     it = float(d.get("iterations", "nan"))
     misses = max(float(v) for k, v in d.items() if k.startswith("misses_")) if d else float("nan")
