@@ -2,8 +2,33 @@
 
 from __future__ import annotations
 
-from rclpy.lifecycle import TransitionCallbackReturn
+from typing import Any
+
+from rclpy.lifecycle import Node, State, TransitionCallbackReturn
 
 SUCCESS = TransitionCallbackReturn.SUCCESS
 FAILURE = TransitionCallbackReturn.FAILURE
 ERROR = TransitionCallbackReturn.ERROR
+
+
+class ReleasingNode(Node):
+    """A lifecycle node whose cleanup and shutdown both release what its configure created:
+    subclasses implement `_teardown()` and keep their subscriptions in `_subs`."""
+
+    _subs: list[Any]
+
+    def on_cleanup(self, state: State) -> TransitionCallbackReturn:
+        self._teardown()
+        return SUCCESS
+
+    def on_shutdown(self, state: State) -> TransitionCallbackReturn:
+        self._teardown()
+        return SUCCESS
+
+    def _teardown(self) -> None:
+        raise NotImplementedError
+
+    def _destroy_subscriptions(self) -> None:
+        for sub in self._subs:
+            self.destroy_subscription(sub)
+        self._subs = []

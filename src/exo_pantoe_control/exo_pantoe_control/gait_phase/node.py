@@ -20,13 +20,13 @@ import math
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.lifecycle import Node, State, TransitionCallbackReturn
+from rclpy.lifecycle import State, TransitionCallbackReturn
 
 from exo_pantoe_control.common import node_main
 from exo_pantoe_control.common import params as cparams
 from exo_pantoe_control.common.clock import ClockMode
 from exo_pantoe_control.common.errors import ParameterError
-from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS
+from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS, ReleasingNode
 from exo_pantoe_control.common.publish import CountingPublisher
 from exo_pantoe_control.common.qos import DIAGNOSTICS_QOS, STATE_QOS
 from exo_pantoe_control.common.topics import (
@@ -81,7 +81,7 @@ def cross_checks(values: dict[str, Any]) -> list[str]:
     return errors
 
 
-class GaitPhaseDetectorNode(Node):
+class GaitPhaseDetectorNode(ReleasingNode):
     def __init__(self, **kwargs: Any) -> None:
         """kwargs go to rclpy's Node (context, parameter_overrides: used by tests)."""
         super().__init__(GAIT_PHASE_DETECTOR, **kwargs)
@@ -152,19 +152,9 @@ class GaitPhaseDetectorNode(Node):
         self._active = False
         return super().on_deactivate(state)
 
-    def on_cleanup(self, state: State) -> TransitionCallbackReturn:
-        self._teardown()
-        return SUCCESS
-
-    def on_shutdown(self, state: State) -> TransitionCallbackReturn:
-        self._teardown()
-        return SUCCESS
-
     def _teardown(self) -> None:
         self._active = False
-        for sub in self._subs:
-            self.destroy_subscription(sub)
-        self._subs = []
+        self._destroy_subscriptions()
         if self._pub is not None:
             self._pub.destroy()
             self._pub = None

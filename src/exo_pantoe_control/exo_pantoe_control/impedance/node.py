@@ -17,13 +17,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from rclpy.lifecycle import Node, State, TransitionCallbackReturn
+from rclpy.lifecycle import State, TransitionCallbackReturn
 
 from exo_pantoe_control.common import node_main
 from exo_pantoe_control.common import params as cparams
 from exo_pantoe_control.common.clock import ClockMode
 from exo_pantoe_control.common.errors import ParameterError
-from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS
+from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS, ReleasingNode
 from exo_pantoe_control.common.publish import CountingPublisher
 from exo_pantoe_control.common.qos import COMMAND_QOS, STATE_QOS
 from exo_pantoe_control.common.topics import (
@@ -45,7 +45,7 @@ from .params import ControllerParams, cross_checks, specs
 _PAIR_WINDOW = 1000
 
 
-class ImpedanceControllerNode(Node):
+class ImpedanceControllerNode(ReleasingNode):
     def __init__(self, joint: str, **node_kwargs: Any) -> None:
         """`node_kwargs` go to rclpy's Node (tests pass a context and parameter overrides)."""
         super().__init__(CONTROLLER_OF_JOINT[joint], **node_kwargs)
@@ -126,19 +126,9 @@ class ImpedanceControllerNode(Node):
             self._cmd_pub.publish(command_msg(self.joint, last.header.stamp, int(last.tick), None))
         return super().on_deactivate(state)
 
-    def on_cleanup(self, state: State) -> TransitionCallbackReturn:
-        self._teardown()
-        return SUCCESS
-
-    def on_shutdown(self, state: State) -> TransitionCallbackReturn:
-        self._teardown()
-        return SUCCESS
-
     def _teardown(self) -> None:
         self._active = False
-        for sub in self._subs:
-            self.destroy_subscription(sub)
-        self._subs = []
+        self._destroy_subscriptions()
         for pub in (self._cmd_pub, self._state_pub):
             if pub is not None:
                 pub.destroy()
