@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import pytest
 from hypothesis import given
@@ -12,7 +13,7 @@ rclpy_serialization = pytest.importorskip("rclpy.serialization")
 from exo_pantoe_control.hardware import convert  # noqa: E402
 from exo_pantoe_control.hardware.backend import GroundTruth  # noqa: E402
 from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples  # noqa: E402
-from exo_pantoe_control.hardware.wire import FixedCodec  # noqa: E402
+from exo_pantoe_control.hardware.wire import FixedCodec, decode  # noqa: E402
 from exo_pantoe_control.orchestration.padding import PaddingZeroer  # noqa: E402
 from exo_pantoe_msgs.msg import GaitPhase  # noqa: E402
 
@@ -54,6 +55,80 @@ def test_ground_truth(stamp: int, seq: int, x: float, n: int, phase: int) -> Non
     )
 
 
-def test_strings_are_refused() -> None:
-    with pytest.raises(TypeError, match="reason: string is not a fixed-size primitive"):
-        FixedCodec(GaitPhase, "foot")
+def test_sequences_are_refused() -> None:
+    from sensor_msgs.msg import JointState
+
+    with pytest.raises(TypeError, match="name: sequence<string> is not a fixed-size primitive"):
+        FixedCodec(JointState, "")
+
+
+@given(
+    stamp=stamps,
+    seq=ints,
+    x=floats,
+    n=st.integers(0, 2**31),
+    phase=st.integers(0, 5),
+    reason=st.text(max_size=40),
+)
+def test_gait_phase_with_its_trailing_reason(  # noqa: PLR0917 - hypothesis arguments
+    stamp: int, seq: int, x: float, n: int, phase: int, reason: str
+) -> None:
+    from exo_pantoe_control.gait_phase.detector import DetectorOutput
+    from exo_pantoe_control.gait_phase.events import Event, Phase
+    from exo_pantoe_control.gait_phase.node import pack_phase, to_msg
+
+    out = DetectorOutput(
+        time=stamp * 1e-9,
+        tick=n,
+        phase=Phase(phase),
+        last_event=Event(phase),
+        events=(),
+        stride_count=n,
+        last_event_time=x,
+        cycle_percent=x,
+        reason=reason,
+        changed=True,
+    )
+    msg = to_msg(out)
+    msg.seq = seq
+    packed = pack_phase(out, seq)
+    assert _same_bits(packed, ZERO.zero(msg, serialize(msg)))
+    assert decode(GaitPhase, packed)[2] == reason
+
+
+@given(joint=st.sampled_from(["ankle", "toe"]), stamp=stamps, seq=ints, n=ints, x=floats)
+def test_controller_command_and_state(joint: str, stamp: int, seq: int, n: int, x: float) -> None:
+    from exo_pantoe_control.impedance import convert as ic
+
+    for current in (None, x):
+        msg = ic.command_msg(joint, convert.stamp(stamp), n, current)
+        msg.seq = seq
+        packed = ic.pack_command(joint, stamp, n, current, seq)
+        assert _same_bits(packed, ZERO.zero(msg, serialize(msg)))
+    data = _state_data(n, x)
+    msg = ic.state_msg(joint, convert.stamp(stamp), data)
+    msg.seq = seq
+    assert _same_bits(ic.pack_state(joint, stamp, data, seq), ZERO.zero(msg, serialize(msg)))
+    sample = ic.sample_from_cdr(convert.pack_sea_state(_joint_sample(joint, stamp, n, x), seq))
+    assert sample == ic.sample_from_msg(convert.sea_state(_joint_sample(joint, stamp, n, x), seq))
+
+
+def _joint_sample(joint: str, stamp: int, n: int, x: float) -> JointSample:
+    return JointSample(
+        joint, n, stamp, -n, x, -x, x, 2.0, 3.0, 24.0, x, 300.0, n % 4096, x, -x, x, 1.5, -0.03, 8.0
+    )
+
+
+def _state_data(n: int, x: float) -> Any:
+    from exo_pantoe_control.impedance.controller import ControllerStateData
+
+    values: dict[str, Any] = {}
+    for i, (name, f) in enumerate(ControllerStateData.__dataclass_fields__.items()):
+        kind = str(f.type)
+        if "bool" in kind:
+            values[name] = bool(i % 2)
+        elif "int" in kind:
+            values[name] = (n + i) % 200
+        else:
+            values[name] = x + i if math.isfinite(x) else x
+    return ControllerStateData(**values)

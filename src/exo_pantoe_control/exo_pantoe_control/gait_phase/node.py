@@ -17,7 +17,7 @@ and subscriptions. activate/deactivate gate the processing; cleanup destroys the
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.lifecycle import State, TransitionCallbackReturn
@@ -36,11 +36,11 @@ from exo_pantoe_control.common.topics import (
     GAIT_PHASE_DETECTOR,
     SEA_STATE,
 )
+from exo_pantoe_control.hardware.wire import FixedCodec, decode
 from exo_pantoe_msgs.msg import FootSensors, GaitPhase, SeaState
 
 from .detector import DetectorInput, DetectorOutput, GaitPhaseDetector
 from .events import Phase
-from .offline import foot_forces
 from .pairing import TickPairer
 from .params import SPECS, DetectorParams, check, detector_values
 
@@ -126,16 +126,26 @@ class GaitPhaseDetectorNode(ReleasingNode):
         self._pairer = TickPairer(streams)
         self._pub = CountingPublisher(self, GaitPhase, GAIT_PHASE, STATE_QOS)
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
+        # Raw: struct-unpacked (hardware/wire.py), a tenth of the cost of message objects on
+        # lockstep's critical path.
         self._subs = [
-            self.create_subscription(FootSensors, FOOT_SENSORS, self._on_foot, STATE_QOS),
+            self.create_subscription(FootSensors, FOOT_SENSORS, self._on_foot, STATE_QOS, raw=True),
             self.create_subscription(
-                SeaState, SEA_STATE["ankle"], lambda m: self._on_joint("ankle", m), STATE_QOS
+                SeaState,
+                SEA_STATE["ankle"],
+                lambda m: self._on_joint("ankle", cast(bytes, m)),
+                STATE_QOS,
+                raw=True,
             ),
         ]
         if values["pair_toe"]:
             self._subs.append(
                 self.create_subscription(
-                    SeaState, SEA_STATE["toe"], lambda m: self._on_joint("toe", m), STATE_QOS
+                    SeaState,
+                    SEA_STATE["toe"],
+                    lambda m: self._on_joint("toe", cast(bytes, m)),
+                    STATE_QOS,
+                    raw=True,
                 )
             )
         self.get_logger().info(
@@ -168,16 +178,15 @@ class GaitPhaseDetectorNode(ReleasingNode):
         self._next_diag = -math.inf
 
     # ---- samples -----------------------------------------------------------------------
-    def _on_foot(self, msg: Any) -> None:
+    def _on_foot(self, data: bytes) -> None:
         if not self._active or self._pairer is None:
             return
-        t = float(msg.header.stamp.sec) + 1e-9 * float(msg.header.stamp.nanosec)
-        self._run(self._pairer.foot(int(msg.tick), t, foot_forces(msg)))
+        self._run(self._pairer.foot(*foot_from_cdr(data)))
 
-    def _on_joint(self, joint: str, msg: Any) -> None:
+    def _on_joint(self, joint: str, data: bytes) -> None:
         if not self._active or self._pairer is None:
             return
-        self._run(self._pairer.joint(joint, int(msg.tick), float(msg.joint_angle)))
+        self._run(self._pairer.joint(joint, *joint_angle_from_cdr(data)))
 
     def _run(self, sample: DetectorInput | None) -> None:
         if sample is None or self._detector is None or self._pub is None:
@@ -186,7 +195,7 @@ class GaitPhaseDetectorNode(ReleasingNode):
         self._last = out
         due = sample.tick - self._last_pub_tick >= self._heartbeat
         if self._lockstep or out.changed or due:
-            self._pub.publish(to_msg(out))
+            self._pub.publish_bytes(pack_phase(out, self._pub.count))
             self._last_pub_tick = sample.tick
         if sample.time >= self._next_diag:
             self._publish_diagnostics(out)
@@ -231,6 +240,46 @@ def _stamp(t: float) -> Any:
 
     sec = math.floor(t)
     return Time(sec=int(sec), nanosec=min(round((t - sec) * 1e9), 999_999_999))
+
+
+_FOOT_INDEX = {n: i for i, n in enumerate(FixedCodec(FootSensors, "foot").fields)}
+_SEA_INDEX = {n: i for i, n in enumerate(FixedCodec(SeaState, "ankle").fields)}
+_PHASE_CODEC = FixedCodec(GaitPhase, "foot")
+
+
+def stamp_seconds(stamp_ns: int) -> float:
+    """A header stamp as the detector's time [s], computed as from the message's sec/nanosec."""
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    return float(sec) + 1e-9 * float(nanosec)
+
+
+def foot_from_cdr(data: bytes) -> tuple[int, float, tuple[float, float, float, float]]:
+    """(tick, time [s], (heel, forefoot, toe, vertical_load) [N]) of FootSensors bytes."""
+    stamp_ns, v, _ = decode(FootSensors, data)
+    i = _FOOT_INDEX
+    forces = (v[i["heel_force"]], v[i["forefoot_force"]], v[i["toe_force"]], v[i["vertical_load"]])
+    return int(v[i["tick"]]), stamp_seconds(stamp_ns), forces
+
+
+def joint_angle_from_cdr(data: bytes) -> tuple[int, float]:
+    """(tick, joint angle [rad]) of SeaState bytes."""
+    _, v, _ = decode(SeaState, data)
+    return int(v[_SEA_INDEX["tick"]]), float(v[_SEA_INDEX["joint_angle"]])
+
+
+def pack_phase(out: DetectorOutput, seq: int) -> bytes:
+    """`to_msg(out)` with `seq`, packed (byte-identical)."""
+    stamp = _stamp(out.time)
+    values = (
+        seq,
+        out.tick,
+        int(out.phase),
+        int(out.last_event),
+        out.stride_count,
+        out.last_event_time,
+        out.cycle_percent,
+    )
+    return _PHASE_CODEC.pack(stamp.sec * 1_000_000_000 + stamp.nanosec, values, out.reason)
 
 
 def to_msg(out: DetectorOutput) -> Any:

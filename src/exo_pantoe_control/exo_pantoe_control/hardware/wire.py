@@ -8,8 +8,9 @@ rules (little-endian, alignment relative to the end of the 4-byte encapsulation 
 bytes are those DDS delivers: padding zero, length a multiple of 4. `tests/hardware/test_wire.py`
 checks them against rclpy's serialiser for random values.
 
-Only messages made of a std_msgs/Header and primitive fields are supported (SeaState,
-FootSensors, SimGroundTruth, MotorCommand); anything else raises at construction.
+Supported: a std_msgs/Header, then primitive fields, then at most one string as the last field
+(SeaState, FootSensors, SimGroundTruth, MotorCommand, ControllerState, GaitPhase); anything else
+raises at construction. `unpack` reads what `pack` writes, for any frame_id.
 """
 
 from __future__ import annotations
@@ -38,31 +39,76 @@ _CODES = {
 
 
 class FixedCodec:
-    """CDR for `msg_type` (Header + primitives) with a constant frame_id."""
+    """CDR for `msg_type` (Header + primitives [+ a last string]) with a constant frame_id."""
 
     def __init__(self, msg_type: Any, frame_id: str) -> None:
         fields = dict(msg_type.get_fields_and_field_types())
         if fields.pop("header", None) != "std_msgs/Header":
             raise TypeError(f"{msg_type.__name__}: first field must be a std_msgs/Header")
+        names = list(fields)
+        self.trailing_string = bool(names) and fields[names[-1]] == "string"
+        if self.trailing_string:
+            names = names[:-1]
         frame = frame_id.encode() + b"\x00"
         pos = _ORIGIN + 8 + 4 + len(frame)  # stamp (sec, nanosec), string length, chars
+        self.body_offset = pos
         fmt = ["<"]
-        self.fields: tuple[str, ...] = tuple(fields)
-        for name, kind in fields.items():
+        self.fields: tuple[str, ...] = tuple(names)
+        for name in names:
+            kind = fields[name]
             if kind not in _CODES:
                 raise TypeError(f"{msg_type.__name__}.{name}: {kind} is not a fixed-size primitive")
             code, size = _CODES[kind]
             pad = (-(pos - _ORIGIN)) % size
             fmt.append("x" * pad + code)
             pos += pad + size
-        tail = (-pos) % 4
-        fmt.append("x" * tail)
+        if self.trailing_string:
+            pad = (-(pos - _ORIGIN)) % 4
+            fmt.append("x" * pad)
+            pos += pad
+            tail = 0
+        else:
+            tail = (-pos) % 4
+            fmt.append("x" * tail)
         self._head = struct.Struct("<4siII")
         self._frame = frame
         self._body = struct.Struct("".join(fmt))
-        self.size = pos + tail
+        self.size = pos + tail  # without the trailing string
 
-    def pack(self, stamp_ns: int, values: Sequence[Any]) -> bytes:
-        """`values` in field order (after the header)."""
+    def pack(self, stamp_ns: int, values: Sequence[Any], text: str = "") -> bytes:
+        """`values` in field order (after the header; the trailing string is `text`)."""
         head = self._head.pack(_ENCAPSULATION, stamp_ns // _NS, stamp_ns % _NS, len(self._frame))
-        return head + self._frame + self._body.pack(*values)
+        out = head + self._frame + self._body.pack(*values)
+        if self.trailing_string:
+            raw = text.encode() + b"\x00"
+            out += _U32.pack(len(raw)) + raw
+            out += bytes((-len(out)) % 4)
+        return out
+
+    def unpack(self, data: bytes) -> tuple[int, tuple[Any, ...], str]:
+        """(stamp_ns, values in field order, trailing string or '') of bytes `pack` wrote."""
+        sec, nanosec, flen = struct.unpack_from("<iII", data, 4)
+        if flen != len(self._frame):
+            raise ValueError(
+                f"frame_id of {flen - 1} characters; this codec reads {len(self._frame) - 1}"
+            )
+        values = self._body.unpack_from(data, self.body_offset)
+        text = ""
+        if self.trailing_string:
+            at = self.size
+            (n,) = _U32.unpack_from(data, at)
+            text = data[at + 4 : at + 3 + n].decode()
+        return sec * _NS + nanosec, values, text
+
+
+_U32 = struct.Struct("<I")
+_DECODERS: dict[tuple[Any, int], FixedCodec] = {}
+
+
+def decode(msg_type: Any, data: bytes) -> tuple[int, tuple[Any, ...], str]:
+    """`FixedCodec.unpack` for whatever frame_id the sender used (codecs cached per length)."""
+    (flen,) = _U32.unpack_from(data, 12)
+    codec = _DECODERS.get((msg_type, flen))
+    if codec is None:
+        codec = _DECODERS[(msg_type, flen)] = FixedCodec(msg_type, "x" * (flen - 1))
+    return codec.unpack(data)

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from exo_pantoe_msgs.msg import ControllerState, MotorCommand
+from exo_pantoe_control.hardware.wire import FixedCodec, decode
+from exo_pantoe_msgs.msg import ControllerState, GaitPhase, MotorCommand, SeaState
 
 from .controller import ControllerStateData, PhaseInfo, SeaSample
 
@@ -60,3 +61,64 @@ def state_msg(joint: str, stamp: Any, data: ControllerStateData) -> Any:
         value = getattr(data, name)
         setattr(msg, name, float(value) if isinstance(value, float) else value)
     return msg
+
+
+# Packed CDR (hardware/wire.py says why): the node subscribes raw and publishes bytes, fast mode
+# writes the same bytes; byte-identical to the message objects above (tests/hardware/test_wire.py).
+_SEA_INDEX = {name: i for i, name in enumerate(FixedCodec(SeaState, "ankle").fields)}
+_CMD_CODECS: dict[str, FixedCodec] = {}
+_STATE_CODECS: dict[str, FixedCodec] = {}
+
+
+def sample_from_cdr(data: bytes) -> SeaSample:
+    """SeaState bytes -> the controller's plain sample (what `sample_from_msg` gives)."""
+    stamp_ns, v, _ = decode(SeaState, data)
+    i = _SEA_INDEX
+    return SeaSample(
+        tick=int(v[i["tick"]]),
+        stamp_ns=stamp_ns,
+        joint_angle=float(v[i["joint_angle"]]),
+        joint_velocity=float(v[i["joint_velocity"]]),
+        spring_force=float(v[i["spring_force"]]),
+        joint_torque=float(v[i["joint_torque"]]),
+        moment_arm=float(v[i["moment_arm"]]),
+        motor_angle=float(v[i["motor_angle"]]),
+        motor_velocity=float(v[i["motor_velocity"]]),
+        current_limit=float(v[i["current_limit"]]),
+        status=int(v[i["status"]]),
+    )
+
+
+_PHASE_INDEX = {name: i for i, name in enumerate(FixedCodec(GaitPhase, "").fields)}
+
+
+def phase_from_cdr(data: bytes) -> PhaseInfo:
+    _, v, _ = decode(GaitPhase, data)
+    i = _PHASE_INDEX
+    return PhaseInfo(int(v[i["tick"]]), int(v[i["phase"]]), float(v[i["cycle_percent"]]))
+
+
+def _codec(cache: dict[str, FixedCodec], msg_type: Any, joint: str) -> FixedCodec:
+    codec = cache.get(joint)
+    if codec is None:
+        codec = cache[joint] = FixedCodec(msg_type, joint)
+    return codec
+
+
+def pack_command(joint: str, stamp_ns: int, tick: int, current: float | None, seq: int) -> bytes:
+    """`command_msg(...)` with `seq`, packed."""
+    if current is None:
+        mode, value = MotorCommand.MODE_DISABLED, 0.0
+    else:
+        mode, value = MotorCommand.MODE_CURRENT, float(current)
+    return _codec(_CMD_CODECS, MotorCommand, joint).pack(stamp_ns, (seq, tick, mode, value))
+
+
+def pack_state(joint: str, stamp_ns: int, data: ControllerStateData, seq: int) -> bytes:
+    """`state_msg(...)` with `seq`, packed."""
+    codec = _codec(_STATE_CODECS, ControllerState, joint)
+    values: list[Any] = [seq]
+    for name in codec.fields[1:]:
+        value = getattr(data, name)
+        values.append(float(value) if isinstance(value, float) else value)
+    return codec.pack(stamp_ns, values)

@@ -36,8 +36,8 @@ from exo_pantoe_control.common.topics import (
 from exo_pantoe_control.device import DEVICE
 from exo_pantoe_msgs.msg import ControllerState, GaitPhase, MotorCommand, SeaState
 
-from .controller import PhaseInfo, SeaImpedanceController, for_joint
-from .convert import command_msg, phase_from_msg, sample_from_msg, state_msg
+from .controller import PhaseInfo, SeaImpedanceController, SeaSample, for_joint
+from .convert import pack_command, pack_state, phase_from_cdr, sample_from_cdr
 from .params import ControllerParams, cross_checks, specs
 
 # Lockstep: unpaired entries kept at most this many ticks behind the newest (a lost message
@@ -62,10 +62,10 @@ class ImpedanceControllerNode(ReleasingNode):
         self._subs: list[Any] = []
         self._active = False
         self._lockstep = False
-        self._samples: dict[int, Any] = {}  # lockstep: tick -> SeaState
+        self._samples: dict[int, SeaSample] = {}  # lockstep: tick -> sample
         self._phases: dict[int, PhaseInfo] = {}  # lockstep: tick -> GaitPhase
         self._newest_phase: PhaseInfo | None = None  # realtime
-        self._last_sample: Any = None
+        self._last_sample: SeaSample | None = None
         self.dropped = 0  # lockstep entries that never found their pair
         self.ignored = 0  # messages that arrived while not ACTIVE
 
@@ -101,9 +101,13 @@ class ImpedanceControllerNode(ReleasingNode):
         self._state_pub = CountingPublisher(
             self, ControllerState, CONTROLLER_STATE[self.joint], STATE_QOS
         )
+        # Raw: the bytes are unpacked with struct (impedance/convert.py), which costs a tenth of
+        # building the Python message objects; this hop is on lockstep's critical path.
         self._subs = [
-            self.create_subscription(SeaState, SEA_STATE[self.joint], self._on_sample, STATE_QOS),
-            self.create_subscription(GaitPhase, GAIT_PHASE, self._on_phase, STATE_QOS),
+            self.create_subscription(
+                SeaState, SEA_STATE[self.joint], self._on_sample, STATE_QOS, raw=True
+            ),
+            self.create_subscription(GaitPhase, GAIT_PHASE, self._on_phase, STATE_QOS, raw=True),
         ]
         self.get_logger().info(
             f"configured: clock {clock.value}, assistance {params['assistance']:g}, "
@@ -123,7 +127,8 @@ class ImpedanceControllerNode(ReleasingNode):
         self._active = False
         last = self._last_sample
         if self._cmd_pub is not None and last is not None:
-            self._cmd_pub.publish(command_msg(self.joint, last.header.stamp, int(last.tick), None))
+            pub = self._cmd_pub
+            pub.publish_bytes(pack_command(self.joint, last.stamp_ns, last.tick, None, pub.count))
         return super().on_deactivate(state)
 
     def _teardown(self) -> None:
@@ -140,26 +145,27 @@ class ImpedanceControllerNode(ReleasingNode):
         self._last_sample = None
 
     # ---- messages ----------------------------------------------------------------------
-    def _on_sample(self, msg: Any) -> None:
+    def _on_sample(self, data: bytes) -> None:
         if not self._active:
             self.ignored += 1
             return
+        sample = sample_from_cdr(data)
         if not self._lockstep:
-            self._answer(msg, self._newest_phase)
+            self._answer(sample, self._newest_phase)
             return
-        tick = int(msg.tick)
+        tick = sample.tick
         phase = self._phases.pop(tick, None)
         if phase is None:
-            self._samples[tick] = msg
+            self._samples[tick] = sample
             self._prune(tick)
         else:
-            self._answer(msg, phase)
+            self._answer(sample, phase)
 
-    def _on_phase(self, msg: Any) -> None:
+    def _on_phase(self, data: bytes) -> None:
         if not self._active:
             self.ignored += 1
             return
-        info = phase_from_msg(msg)
+        info = phase_from_cdr(data)
         if not self._lockstep:
             if self._newest_phase is None or info.tick >= self._newest_phase.tick:
                 self._newest_phase = info
@@ -178,14 +184,14 @@ class ImpedanceControllerNode(ReleasingNode):
                 del buf[t]
             self.dropped += len(old)
 
-    def _answer(self, msg: Any, phase: PhaseInfo | None) -> None:
+    def _answer(self, sample: SeaSample, phase: PhaseInfo | None) -> None:
         if self._ctrl is None or self._cmd_pub is None or self._state_pub is None:
             return
-        self._last_sample = msg
-        current, data = self._ctrl.update(sample_from_msg(msg), phase)
-        stamp = msg.header.stamp
-        self._cmd_pub.publish(command_msg(self.joint, stamp, int(msg.tick), current))
-        self._state_pub.publish(state_msg(self.joint, stamp, data))
+        self._last_sample = sample
+        current, data = self._ctrl.update(sample, phase)
+        cmd, state, stamp = self._cmd_pub, self._state_pub, sample.stamp_ns
+        cmd.publish_bytes(pack_command(self.joint, stamp, sample.tick, current, cmd.count))
+        state.publish_bytes(pack_state(self.joint, stamp, data, state.count))
 
 
 def main_ankle() -> None:

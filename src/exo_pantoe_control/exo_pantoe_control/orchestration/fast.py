@@ -19,12 +19,14 @@ from typing import Any
 import yaml
 from rclpy.serialization import serialize_message
 
+from exo_pantoe_msgs.msg import MotorCommand
+
 from ..common import topics
-from ..gait_phase.node import to_msg as phase_msg
-from ..gait_phase.offline import foot_forces
+from ..gait_phase.node import pack_phase, stamp_seconds
 from ..hardware import convert
 from ..hardware.core import HalCommand
-from ..impedance.node import command_msg, phase_from_msg, state_msg
+from ..impedance.controller import PhaseInfo
+from ..impedance.convert import pack_command, pack_state
 from ..recording.writer import BagWriter
 from .compose import compose
 from .errors import OrchestrationError
@@ -35,6 +37,9 @@ from .scenario import Scenario, node_parameters
 from .stack import StackResult, git_commit, walked_strides
 
 _ZEROER = PaddingZeroer()
+
+MODE_DISABLED = MotorCommand.MODE_DISABLED
+MODE_CURRENT = MotorCommand.MODE_CURRENT
 
 TYPES = {
     topics.SEA_STATE["ankle"]: "exo_pantoe_msgs/msg/SeaState",
@@ -159,30 +164,33 @@ def _tick(comp: Any, samples: Any, out: dict[str, _Topic]) -> dict[str, HalComma
 
     phase = None
     if comp.detector is not None:
-        # What the detector node takes from the FootSensors / SeaState messages of one tick:
-        # the same float64 and integer values (CDR carries them bit for bit), the same time.
+        # What the detector node takes from the FootSensors / SeaState bytes of one tick: the
+        # same float64 and integer values (CDR carries them bit for bit), the same time.
         foot = samples.foot
-        sec, nanosec = divmod(foot.stamp_ns, 1_000_000_000)
-        t = float(sec) + 1e-9 * float(nanosec)
-        paired = comp.pairer.foot(int(foot.tick), t, foot_forces(foot))
+        t = stamp_seconds(foot.stamp_ns)
+        forces = (foot.heel_force, foot.forefoot_force, foot.toe_force, foot.vertical_load)
+        paired = comp.pairer.foot(int(foot.tick), t, forces)
         for j in ("ankle", "toe"):
             if j in comp.pairer.streams:
                 js = samples.joints[j]
                 paired = comp.pairer.joint(j, int(js.tick), float(js.joint_angle)) or paired
         if paired is not None:
             result = comp.detector.update(paired)
-            msg = phase_msg(result)
-            out[topics.GAIT_PHASE].write(msg, log_ns)
-            phase = phase_from_msg(msg)
+            topic = out[topics.GAIT_PHASE]
+            topic.write_bytes(pack_phase(result, topic.count), log_ns)
+            phase = PhaseInfo(result.tick, int(result.phase), result.cycle_percent)
 
     replies: dict[str, HalCommand] = {}
     for joint, ctrl in comp.controllers.items():
         sample = samples.joints[joint]
         # The controller reads the SeaState fields, which equal the JointSample's.
         current, data = ctrl.update(sample, phase)
-        stamp = convert.stamp(sample.stamp_ns)
-        cmd = command_msg(joint, stamp, int(sample.tick), current)
-        out[topics.MOTOR_COMMAND[joint]].write(cmd, log_ns)
-        out[topics.CONTROLLER_STATE[joint]].write(state_msg(joint, stamp, data), log_ns)
-        replies[joint] = HalCommand(int(cmd.mode), float(cmd.current), int(cmd.answers_tick))
+        cmd = out[topics.MOTOR_COMMAND[joint]]
+        cmd.write_bytes(
+            pack_command(joint, sample.stamp_ns, sample.tick, current, cmd.count), log_ns
+        )
+        state = out[topics.CONTROLLER_STATE[joint]]
+        state.write_bytes(pack_state(joint, sample.stamp_ns, data, state.count), log_ns)
+        mode = MODE_DISABLED if current is None else MODE_CURRENT
+        replies[joint] = HalCommand(mode, 0.0 if current is None else float(current), sample.tick)
     return replies
