@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import astuple
 from typing import Any
 
 import pytest
@@ -63,12 +64,14 @@ def test_sequences_are_refused() -> None:
 
 
 @given(
-    stamp=stamps,
+    stamp=st.integers(0, 2**30 * 10**9),
     seq=ints,
     x=floats,
     n=st.integers(0, 2**31),
     phase=st.integers(0, 5),
-    reason=st.text(max_size=40),
+    # Detector reasons are printable ASCII (a NUL would end a C string early); stamps stay
+    # where the float seconds of DetectorOutput.time still round to an int32 sec.
+    reason=st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=40),
 )
 def test_gait_phase_with_its_trailing_reason(  # noqa: PLR0917 - hypothesis arguments
     stamp: int, seq: int, x: float, n: int, phase: int, reason: str
@@ -110,7 +113,9 @@ def test_controller_command_and_state(joint: str, stamp: int, seq: int, n: int, 
     msg.seq = seq
     assert _same_bits(ic.pack_state(joint, stamp, data, seq), ZERO.zero(msg, serialize(msg)))
     sample = ic.sample_from_cdr(convert.pack_sea_state(_joint_sample(joint, stamp, n, x), seq))
-    assert sample == ic.sample_from_msg(convert.sea_state(_joint_sample(joint, stamp, n, x), seq))
+    other = ic.sample_from_msg(convert.sea_state(_joint_sample(joint, stamp, n, x), seq))
+    for a, b in zip(astuple(sample), astuple(other), strict=True):
+        assert a == b or (math.isnan(a) and math.isnan(b))
 
 
 def _joint_sample(joint: str, stamp: int, n: int, x: float) -> JointSample:
