@@ -184,10 +184,26 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
     samples = states["/exo/ankle/sea_state"]
     commands = states["/exo/ankle/motor_command"]
     last_answered = commands[-1].answers_tick
-    after = [s for s in samples if s.tick > last_answered + 10]
-    assert after, "the HAL published nothing after the controller died"
-    worst = max(after, key=lambda s: abs(s.motor_current))
-    assert abs(worst.motor_current) < 0.05, (
-        f"current {worst.motor_current:.3f} A at tick {worst.tick}, last answered tick "
-        f"{last_answered}: not zero 10 ticks after the loss"
+    watchdog, enabled = 2, 1  # SeaState.STATUS_FAULT_WATCHDOG, STATUS_ENABLED
+    tripped = [s.tick for s in samples if s.status & watchdog]
+    assert tripped, "the watchdog never tripped after the controller died"
+    assert tripped[0] <= last_answered + 10, (
+        f"watchdog tripped at tick {tripped[0]}, last answer for tick {last_answered}"
+    )
+    after = [s for s in samples if s.tick > tripped[0]]
+    assert after, "the HAL published nothing after the trip"
+    assert not any(s.status & enabled for s in after), "current enabled after the trip"
+    # Open circuit: no current is driven. The winding still conducts through the bridge's
+    # freewheel diodes while the wearer back-drives the motor faster than the bus voltage
+    # allows (back-EMF > bus): that current is physics, not a command, so it is excluded.
+    from exo_pantoe_control.device import DEVICE
+
+    k = DEVICE.joint("ankle").motor.torque_constant
+    quiet = [s for s in after if abs(k * s.motor_velocity) < 0.9 * s.bus_voltage]
+    assert len(quiet) > len(after) // 2
+    worst = max(quiet, key=lambda s: abs(s.motor_current))
+    # 0.1 A: the simulated current sensor's zero offset (20 mA) plus a few sigma of its noise.
+    assert abs(worst.motor_current) < 0.1, (
+        f"current {worst.motor_current:.3f} A at tick {worst.tick} after the trip at tick "
+        f"{tripped[0]} (last answer {last_answered})"
     )
