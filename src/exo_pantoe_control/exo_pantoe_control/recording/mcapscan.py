@@ -77,6 +77,18 @@ class Contents:
     problem: str = ""  # why not complete
     loose_messages: list[tuple[int, int]] = field(default_factory=list)  # (offset, length)
 
+    def take_definition(self, op: int, buf: bytes | mmap.mmap | memoryview, body: int) -> bool:
+        """Keep a Schema or Channel record; False for any other opcode."""
+        if op == OP_SCHEMA:
+            schema = parse_schema(buf, body)
+            self.schemas[schema.id] = schema
+        elif op == OP_CHANNEL:
+            channel = parse_channel(buf, body)
+            self.channels[channel.id] = channel
+        else:
+            return False
+        return True
+
 
 def _string(buf: bytes | mmap.mmap | memoryview, off: int) -> tuple[str, int]:
     (n,) = _U32.unpack_from(buf, off)
@@ -218,13 +230,9 @@ def read_summary(buf: bytes | mmap.mmap, name: str) -> Contents:
         raise TruncatedBagError(f"{name}: the MCAP file has no summary section")
     out = Contents()
     for op, body, _length in records(buf, summary_start, foot):
-        if op == OP_SCHEMA:
-            s = parse_schema(buf, body)
-            out.schemas[s.id] = s
-        elif op == OP_CHANNEL:
-            c = parse_channel(buf, body)
-            out.channels[c.id] = c
-        elif op == OP_CHUNK_INDEX:
+        if out.take_definition(op, buf, body):
+            continue
+        if op == OP_CHUNK_INDEX:
             out.chunks.append(_parse_chunk_index(buf, body))
     out.chunks.sort(key=lambda c: c.offset)
     return out
@@ -246,12 +254,8 @@ def scan(buf: bytes | mmap.mmap, name: str) -> Contents:
             out.problem = f"torn record (opcode {op:#x}) at offset {off}: file ends inside it"
             break
         body = off + 9
-        if op == OP_SCHEMA:
-            s = parse_schema(buf, body)
-            out.schemas[s.id] = s
-        elif op == OP_CHANNEL:
-            c = parse_channel(buf, body)
-            out.channels[c.id] = c
+        if out.take_definition(op, buf, body):
+            pass  # a schema or channel outside a chunk
         elif op == OP_MESSAGE:
             out.loose_messages.append((off, 9 + length))
         elif op == OP_CHUNK:
@@ -263,12 +267,7 @@ def scan(buf: bytes | mmap.mmap, name: str) -> Contents:
             start, end = struct.unpack_from("<QQ", buf, body)
             out.chunks.append(ChunkRef(off, start, end))
             for iop, ibody, _ in records(data, 0, len(data)):
-                if iop == OP_SCHEMA:
-                    s = parse_schema(data, ibody)
-                    out.schemas[s.id] = s
-                elif iop == OP_CHANNEL:
-                    c = parse_channel(data, ibody)
-                    out.channels[c.id] = c
+                out.take_definition(iop, data, ibody)
         elif op == OP_METADATA:
             mname, p = _string(buf, body)
             out.metadata[mname], _ = _map_str(buf, p)
