@@ -283,6 +283,7 @@ def pack_phase(out: DetectorOutput, seq: int) -> bytes:
 
 
 def to_msg(out: DetectorOutput) -> Any:
+    """The GaitPhase message of `out` (what `pack_phase` must equal, byte for byte)."""
     msg = GaitPhase()
     msg.header.stamp = _stamp(out.time)
     msg.header.frame_id = "foot"

@@ -1,5 +1,7 @@
 """TickSamples -> ROS messages (message types only, no node): used by the HAL node and the
-DDS-free fast mode alike, so both publish byte-identical messages. `seq` is left to the
+DDS-free fast mode alike, so both publish byte-identical messages. The per-tick SeaState,
+FootSensors and ground truth go out through the `pack_*` functions (packed CDR); their
+message-object forms are the definition the packers are tested against. `seq` is left to the
 publisher (common.publish.CountingPublisher) unless given."""
 
 from __future__ import annotations

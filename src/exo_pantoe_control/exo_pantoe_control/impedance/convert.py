@@ -1,6 +1,9 @@
-"""Messages <-> the controller's plain data (message types only, no node): the nodes and the
-DDS-free fast mode convert through these, so both publish the same messages for the same
-inputs."""
+"""Messages <-> the controller's plain data (message types only, no node).
+
+The node and the DDS-free fast mode both go through the packed-CDR half below
+(`sample_from_cdr`, `phase_from_cdr`, `pack_command`, `pack_state`), so both produce the same
+bytes for the same inputs. The message-object half (`*_msg`) is the readable definition those
+packers must equal byte for byte (tests/hardware/test_wire.py), and what tools use."""
 
 from __future__ import annotations
 
