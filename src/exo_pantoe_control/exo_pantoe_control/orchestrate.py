@@ -15,10 +15,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from .common import topics
 from .orchestration import scenario as scen
 from .orchestration.errors import OrchestrationError, ScenarioError
-from .orchestration.progress import ProgressBar
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -129,17 +127,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     if args.no_analysis:
         return EXIT_OK
-    plot = bags[-1].parent / (
-        "compare_" + bags[-1].name + ".png" if args.compare else bags[-1].name + "_energy.png"
+    # One run: beside its bag's data; a comparison: next to the three bags.
+    plot = (
+        bags[-1].parent / f"compare_{bags[-1].name}.png"
+        if args.compare
+        else bags[-1] / "energy.png"
     )
-    if not args.compare:
-        plot = bags[-1] / "energy.png"
     code = analyse(bags, plot)
     print(f"plot: {plot}")
     return EXIT_OK if code == 0 else EXIT_FAILED
 
 
-__all__ = ["ProgressBar", "main", "topics"]
+__all__ = ["main"]
 
 if __name__ == "__main__":
     sys.exit(main())
