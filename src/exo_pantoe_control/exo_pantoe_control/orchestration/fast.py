@@ -1,11 +1,12 @@
 """Fast mode: the stack's objects in one Python loop, no DDS, writing the same bag.
 
 Per tick n, exactly as lockstep over DDS does it: the HAL core samples tick n; the samples
-become the same messages the HAL node publishes; the detector's tick pairer and core run on
-those messages' fields; each controller answers tick n from sample(n) and phase(n); the HAL core
-applies the answers through its safety layer and steps. Message conversion goes through the
-nodes' own functions, so the recorded SeaState / FootSensors / ground truth bytes equal the
-lockstep ones for the same seed (tests/system checks it). What fast mode does not record: the
+become the same bytes the HAL node publishes; the detector's tick pairer and core run on the
+same values; each controller answers tick n from sample(n) and phase(n); the HAL core applies
+the answers through its safety layer and steps. Every message is packed by the same functions
+the nodes publish with (JointState, the one still built as a message object, is serialised by
+rclpy with its padding zeroed), so every recorded topic equals the lockstep bag's bytes for the
+same seed (tests/system checks it). What fast mode does not record: the
 nodes' /diagnostics (their content is wall-clock statistics of processes that do not exist
 here) and /clock.
 """
@@ -52,7 +53,7 @@ TYPES = {
 
 
 class _Topic:
-    """Sets `seq` as CountingPublisher does and writes the serialized message."""
+    """One bag topic, counting `seq` as CountingPublisher does (JointState has no seq)."""
 
     def __init__(self, writer: BagWriter, topic: str, type_name: str, counted: bool = True):
         writer.add_topic(topic, type_name)
