@@ -8,6 +8,11 @@ process through both phases, so commands arrive over DDS as in the stack. Figure
 rate, p50/p99 period error, overruns / skipped ticks, fraction of periods on time (error
 < 0.5 ms, no skipped tick; goal >= 99.9 %), command latency and misses.
 
+The machine's own ceiling, measured in the same run: the same DeadlineLoop with an empty tick
+(no ROS, same priority), and `stall_probe.c` (clock_nanosleep to absolute deadlines, no Python),
+compiled with `cc` when there is one. A loop cannot be more punctual than these; on the shared
+2-core VM they miss periods too (the vCPU is stalled for tens of milliseconds at a time).
+
     python bench/hal.py [--duration 10] [--priority 0] [--spin-us 250]
 """
 
@@ -24,6 +29,8 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from bench import ceiling
 
 GOAL_ON_TIME = 0.999
 JOINTS = ("ankle", "toe")
@@ -206,12 +213,24 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
     finally:
         stop.set()
         child.join(timeout=5.0)
-    print(f"HAL realtime loop vs rclpy create_timer(0.001), {args.duration:g} s each, 1 kHz")
-    print(f"{'figure':<26}{'HAL loop':>12}{'rclpy timer':>14}{'ratio':>9}")
+    bare = ceiling.empty_loop(args.duration, args.priority, args.spin_us * 1000, 1_000_000)
+    probe = ceiling.c_probe(args.duration, args.priority, 1_000_000)
+    nan = float("nan")
+    c = probe if probe is not None else dict.fromkeys(bare, nan)
+    print(
+        f"HAL realtime loop vs rclpy create_timer(0.001), and the machine's ceiling (empty "
+        f"deadline loop; C probe), {args.duration:g} s each, 1 kHz"
+    )
+    print(
+        f"{'figure':<26}{'HAL loop':>10}{'rclpy timer':>13}{'empty loop':>12}{'C probe':>10}"
+        f"{'HAL/timer':>11}{'HAL/empty':>11}"
+    )
     for key, label in ROWS:
-        a, b = hal[key], timer[key]
-        ratio = a / b if b != 0.0 and not math.isnan(b) else float("nan")
-        print(f"{label:<26}{a:>12.4g}{b:>14.4g}{ratio:>9.3g}")
+        a, b, e = hal[key], timer[key], bare[key]
+        print(
+            f"{label:<26}{a:>10.4g}{b:>13.4g}{e:>12.4g}{c[key]:>10.4g}"
+            f"{_ratio(a, b):>11.3g}{_ratio(a, e):>11.3g}"
+        )
     print(f"{'command latency p50 [ms]':<26}{hal['latency_p50_ms']:>12.4g}")
     print(f"{'command latency p99 [ms]':<26}{hal['latency_p99_ms']:>12.4g}")
     print(f"{'misses ankle / toe [-]':<26}{hal['misses_ankle']:>6.0f} /{hal['misses_toe']:>4.0f}")
@@ -221,10 +240,23 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
         f"{'met' if met else 'NOT met'} ({hal['fraction_on_time']:.3%}; "
         f"rclpy timer {timer['fraction_on_time']:.3%}; realtime_priority {args.priority})"
     )
+    best = min(bare["fraction_on_time"], c["fraction_on_time"])
+    if not met and best < GOAL_ON_TIME:
+        print(
+            f"  the machine itself is below the goal in this run: an empty deadline loop "
+            f"{bare['fraction_on_time']:.3%}, the C probe {c['fraction_on_time']:.3%} on time"
+        )
     out = {f"hal_{k}": v for k, v in hal.items()}
     out.update({f"timer_{k}": v for k, v in timer.items()})
+    out.update({f"empty_{k}": v for k, v in bare.items()})
+    out.update({f"cprobe_{k}": v for k, v in c.items()})
     out["on_time_ratio"] = hal["fraction_on_time"] / timer["fraction_on_time"]
+    out["on_time_vs_empty"] = hal["fraction_on_time"] / bare["fraction_on_time"]
     return out
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b != 0.0 and not math.isnan(b) else float("nan")
 
 
 if __name__ == "__main__":

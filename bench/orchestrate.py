@@ -14,10 +14,10 @@ import yaml
 from rosbags.highlevel import AnyReader
 
 try:
-    from bench import dds_baseline
+    from bench import ceiling, dds_baseline
 except ModuleNotFoundError:  # run as `python bench/orchestrate.py`: the repo root is not on path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from bench import dds_baseline
+    from bench import ceiling, dds_baseline
 
 STRIDES = 3
 
@@ -129,6 +129,16 @@ def main() -> dict[str, float]:
                 f"{timer['latency_p50'] * 1e3:.3f} ms p99 {timer['latency_p99'] * 1e3:.3f} ms, "
                 f"rate {timer['rate']:.0f} Hz"
             )
+            # The machine's ceiling at this rate: no loop here can be more punctual.
+            probe = ceiling.c_probe(5.0, 0, int(1e9 / rate))
+            if probe is not None:
+                res[f"cprobe_{int(rate)}_on_time"] = probe["fraction_on_time"]
+                print(
+                    f"   machine ceiling (C clock_nanosleep loop, no work): periods on time "
+                    f"{probe['fraction_on_time']:.4f}, p99 error "
+                    f"{probe['period_error_p99_ms']:.3f} ms, "
+                    f"max {probe['period_error_max_ms']:.1f} ms"
+                )
     return res
 
 
