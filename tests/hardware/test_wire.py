@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import astuple
 from typing import Any
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -14,12 +16,10 @@ rclpy_serialization = pytest.importorskip("rclpy.serialization")
 from exo_pantoe_control.hardware import convert  # noqa: E402
 from exo_pantoe_control.hardware.backend import GroundTruth  # noqa: E402
 from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples  # noqa: E402
-from exo_pantoe_control.hardware.wire import FixedCodec, decode  # noqa: E402
-from exo_pantoe_control.orchestration.padding import PaddingZeroer  # noqa: E402
+from exo_pantoe_control.hardware.wire import FixedCodec, JointStateCodec, decode  # noqa: E402
 from exo_pantoe_msgs.msg import GaitPhase  # noqa: E402
 
 serialize = rclpy_serialization.serialize_message
-ZERO = PaddingZeroer()
 floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
 ints = st.integers(0, 2**62)
 stamps = st.integers(0, 2**31 * 10**9 - 1)  # builtin_interfaces/Time.sec is an int32
@@ -35,14 +35,14 @@ def test_sea_state(joint: str, stamp: int, seq: int, x: float, n: int) -> None:
         joint, n, stamp, -n, x, -x, x, 2.0, 3.0, 24.0, x, 300.0, n % 4096, x, -x, x, 1.5, -0.03, 8.0
     )
     msg = convert.sea_state(sample, seq)
-    assert _same_bits(convert.pack_sea_state(sample, seq), ZERO.zero(msg, serialize(msg)))
+    assert _same_bits(convert.pack_sea_state(sample, seq), delivered(msg))
 
 
 @given(stamp=stamps, seq=ints, x=floats, n=ints)
 def test_foot_sensors(stamp: int, seq: int, x: float, n: int) -> None:
     foot = FootSample(n, stamp, x, math.nan, -x, 700.0)
     msg = convert.foot_sensors(foot, seq)
-    assert _same_bits(convert.pack_foot_sensors(foot, seq), ZERO.zero(msg, serialize(msg)))
+    assert _same_bits(convert.pack_foot_sensors(foot, seq), delivered(msg))
 
 
 @given(stamp=stamps, seq=ints, x=floats, n=st.integers(0, 2**31), phase=st.integers(0, 5))
@@ -51,9 +51,95 @@ def test_ground_truth(stamp: int, seq: int, x: float, n: int, phase: int) -> Non
     samples = TickSamples(n, stamp, {}, FootSample(n, stamp, 0.0, 0.0, 0.0, 0.0), gt, False)
     msg = convert.ground_truth(samples, seq)
     assert msg is not None
-    assert _same_bits(
-        convert.pack_ground_truth(samples, seq) or b"", ZERO.zero(msg, serialize(msg))
+    assert _same_bits(convert.pack_ground_truth(samples, seq) or b"", delivered(msg))
+
+
+@given(
+    stamp=stamps,
+    names=st.lists(
+        st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=9),
+        min_size=1,
+        max_size=4,
+    ),
+    frame_id=st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=7),
+    x=floats,
+)
+def test_joint_state(stamp: int, names: list[str], frame_id: str, x: float) -> None:
+    """Against rosbags' serialiser (zero padding, like DDS; rclpy's leaves heap bytes in the
+    padding of string sequences), and decoded again by rclpy."""
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+
+    n = len(names)
+    pos, vel, eff = [x + i for i in range(n)], [-x] * n, [x * 0.5] * n
+    packed = JointStateCodec(frame_id, names).pack(stamp, pos, vel, eff)
+    ts = _store()
+    ref = ts.types["sensor_msgs/msg/JointState"](
+        header=ts.types["std_msgs/msg/Header"](
+            stamp=ts.types["builtin_interfaces/msg/Time"](
+                sec=stamp // 10**9, nanosec=stamp % 10**9
+            ),
+            frame_id=frame_id,
+        ),
+        name=names,
+        position=np.array(pos),
+        velocity=np.array(vel),
+        effort=np.array(eff),
     )
+    assert _same_bits(packed, bytes(ts.serialize_cdr(ref, "sensor_msgs/msg/JointState")))
+    back = deserialize_message(packed, JointState)
+    assert list(back.name) == names and back.header.frame_id == frame_id
+    assert np.array_equal(np.array(back.position), np.array(pos), equal_nan=True)
+
+
+@functools.cache
+def _store() -> Any:
+    """rosbags' Jazzy types plus ours: an independent CDR implementation that writes zero
+    padding, as DDS delivers it (rclpy's serialiser leaves heap bytes in the padding)."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    from exo_pantoe_control.recording.schema import message_definition
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    for name in (
+        "SeaState",
+        "FootSensors",
+        "SimGroundTruth",
+        "GaitPhase",
+        "MotorCommand",
+        "ControllerState",
+    ):
+        full = f"exo_pantoe_msgs/msg/{name}"
+        ts.register(get_types_from_msg(message_definition(full), full))
+    return ts
+
+
+def delivered(msg: Any) -> bytes:
+    """The bytes DDS delivers for rclpy message `msg`: rclpy's CDR re-serialised by rosbags,
+    and, as Fast DDS sends a payload, zero-padded to a multiple of 4."""
+    name = f"{type(msg).__module__.split('.')[0]}/msg/{type(msg).__name__}"
+    ts = _store()
+    data = bytes(ts.serialize_cdr(ts.deserialize_cdr(serialize(msg), name), name))
+    return data + bytes(-len(data) % 4)
+
+
+def test_joint_state_of_the_hal_samples() -> None:
+    joints = {j: _joint_sample(j, 123_456_789_012, 7, 0.25) for j in ("ankle", "toe")}
+    samples = TickSamples(
+        7, 123_456_789_012, joints, FootSample(7, 0, 0.0, 0.0, 0.0, 0.0), None, False
+    )
+    assert convert.pack_joint_state(samples) == delivered(convert.joint_state(samples))
+
+
+def test_joint_state_needs_a_joint() -> None:
+    with pytest.raises(ValueError, match="names: empty; a JointStateCodec packs 1 or more joints"):
+        JointStateCodec("", [])
+
+
+def test_joint_state_lengths_must_match_the_names() -> None:
+    codec = JointStateCodec("", ["ankle", "toe"])
+    with pytest.raises(ValueError, match=r"position/velocity/effort: lengths 2/1/2, .* packs 2"):
+        codec.pack(0, [0.0, 1.0], [0.0], [0.0, 1.0])
 
 
 def test_sequences_are_refused() -> None:
@@ -95,7 +181,7 @@ def test_gait_phase_with_its_trailing_reason(  # noqa: PLR0917 - hypothesis argu
     msg = to_msg(out)
     msg.seq = seq
     packed = pack_phase(out, seq)
-    assert _same_bits(packed, ZERO.zero(msg, serialize(msg)))
+    assert _same_bits(packed, delivered(msg))
     assert decode(GaitPhase, packed)[2] == reason
 
 
@@ -107,11 +193,11 @@ def test_controller_command_and_state(joint: str, stamp: int, seq: int, n: int, 
         msg = ic.command_msg(joint, convert.stamp(stamp), n, current)
         msg.seq = seq
         packed = ic.pack_command(joint, stamp, n, current, seq)
-        assert _same_bits(packed, ZERO.zero(msg, serialize(msg)))
+        assert _same_bits(packed, delivered(msg))
     data = _state_data(n, x)
     msg = ic.state_msg(joint, convert.stamp(stamp), data)
     msg.seq = seq
-    assert _same_bits(ic.pack_state(joint, stamp, data, seq), ZERO.zero(msg, serialize(msg)))
+    assert _same_bits(ic.pack_state(joint, stamp, data, seq), delivered(msg))
     sample = ic.sample_from_cdr(convert.pack_sea_state(_joint_sample(joint, stamp, n, x), seq))
     other = ic.sample_from_msg(convert.sea_state(_joint_sample(joint, stamp, n, x), seq))
     for a, b in zip(astuple(sample), astuple(other), strict=True):

@@ -138,3 +138,47 @@ def test_nan_survives_serialisation() -> None:
     back = deserialize_message(serialize_message(msg), m.FootSensors)
     assert math.isnan(back.heel_force)
     assert back.vertical_load == 700.0
+
+
+def test_packed_joint_state_is_what_dds_delivers(ros_node: Any) -> None:
+    """The HAL publishes /joint_states packed (hardware/wire.py): the bytes equal those DDS
+    delivers for the same message published as an object."""
+    from sensor_msgs.msg import JointState
+
+    from exo_pantoe_control.hardware import convert
+    from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples
+
+    joints = {
+        j: JointSample(
+            j,
+            7,
+            1_234_567_890_123,
+            -7,
+            0.1 * k,
+            -0.2,
+            0.3,
+            2.0,
+            3.0,
+            24.0,
+            0.5,
+            300.0,
+            9,
+            0.4 * k,
+            -0.5,
+            0.6 + k,
+            1.5,
+            -0.03,
+            8.0,
+        )
+        for k, j in enumerate(("ankle", "toe"))
+    }
+    samples = TickSamples(7, 1_234_567_890_123, joints, FootSample(7, 0, 0, 0, 0, 0), None, False)
+    topic = "/test/roundtrip/joint_state"
+    raw: list[bytes] = []
+    ros_node.create_subscription(JointState, topic, raw.append, STATE_QOS, raw=True)
+    pub = ros_node.create_publisher(JointState, topic, STATE_QOS)
+    _spin_until(ros_node, lambda: pub.get_subscription_count() >= 1)
+    pub.publish(convert.joint_state(samples))
+    _spin_until(ros_node, lambda: bool(raw))
+    assert raw, "raw subscriber received nothing"
+    assert raw[0] == convert.pack_joint_state(samples)

@@ -16,7 +16,7 @@ from std_msgs.msg import Header
 
 from exo_pantoe_control.hardware.backend import GroundTruth
 from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples
-from exo_pantoe_control.hardware.wire import FixedCodec
+from exo_pantoe_control.hardware.wire import FixedCodec, JointStateCodec
 from exo_pantoe_msgs.msg import FootSensors, SeaState, SimGroundTruth
 
 _NS = 1_000_000_000
@@ -120,6 +120,19 @@ def joint_state(samples: TickSamples) -> JointState:
     return JointState(
         header=header(samples.stamp_ns), name=names, position=pos, velocity=vel, effort=eff
     )
+
+
+_JS_CODECS: dict[tuple[str, ...], JointStateCodec] = {}
+
+
+def pack_joint_state(samples: TickSamples) -> bytes:
+    """The CDR bytes of `joint_state(samples)` (as DDS delivers them), without the object."""
+    names, pos, vel, eff = samples.joint_states()
+    key = tuple(names)
+    codec = _JS_CODECS.get(key)
+    if codec is None:
+        codec = _JS_CODECS[key] = JointStateCodec("", key)
+    return codec.pack(samples.stamp_ns, pos, vel, eff)
 
 
 def clock(samples: TickSamples) -> Clock:

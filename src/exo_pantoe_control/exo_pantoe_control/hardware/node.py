@@ -308,13 +308,13 @@ class HardwareNode(Node):
     def _publish(self, samples: Any) -> None:
         if self._clock_pub is not None:
             self._clock_pub.publish(convert.clock(samples))
-        # Packed CDR, not message objects: these six sit on lockstep's critical path.
+        # Packed CDR, not message objects: these sit on lockstep's critical path.
         for j in JOINTS:
             pub = self._pubs[j]
             pub.publish_bytes(convert.pack_sea_state(samples.joints[j], pub.count))
         pub = self._pubs["foot"]
         pub.publish_bytes(convert.pack_foot_sensors(samples.foot, pub.count))
-        self._joint_state_pub.publish(convert.joint_state(samples))
+        self._joint_state_pub.publish(convert.pack_joint_state(samples))
         pub = self._pubs["gt"]
         truth = convert.pack_ground_truth(samples, pub.count)
         if truth is not None:

@@ -10,7 +10,9 @@ checks them against rclpy's serialiser for random values.
 
 Supported: a std_msgs/Header, then primitive fields, then at most one string as the last field
 (SeaState, FootSensors, SimGroundTruth, MotorCommand, ControllerState, GaitPhase); anything else
-raises at construction. `unpack` reads what `pack` writes, for any frame_id.
+raises at construction. `unpack` reads what `pack` writes, for any frame_id. `JointStateCodec`
+packs sensor_msgs/JointState (Header, string[] name, float64[] position / velocity / effort)
+for a fixed frame_id and list of names, the HAL's /joint_states.
 """
 
 from __future__ import annotations
@@ -99,6 +101,73 @@ class FixedCodec:
             (n,) = _U32.unpack_from(data, at)
             text = data[at + 4 : at + 3 + n].decode()
         return sec * _NS + nanosec, values, text
+
+
+class JointStateCodec:
+    """CDR of sensor_msgs/JointState with a constant frame_id and joint names, each of the three
+    float64 sequences as long as `names` (what the HAL publishes). At least one name: rclpy
+    serialises empty float64 sequences with an alignment (and uninitialised bytes) of its own."""
+
+    def __init__(self, frame_id: str, names: Sequence[str]) -> None:
+        if not names:
+            raise ValueError("names: empty; a JointStateCodec packs 1 or more joints")
+        const = bytearray()
+        pos = _ORIGIN + 8  # after stamp (sec, nanosec)
+
+        def put_string(text: str) -> None:
+            nonlocal pos
+            raw = text.encode() + b"\x00"
+            pad = (-(pos - _ORIGIN)) % 4
+            const.extend(bytes(pad) + _U32.pack(len(raw)) + raw)
+            pos += pad + 4 + len(raw)
+
+        put_string(frame_id)
+        pad = (-(pos - _ORIGIN)) % 4
+        const.extend(bytes(pad) + _U32.pack(len(names)))
+        pos += pad + 4
+        for name in names:
+            put_string(name)
+        n = len(names)
+        fmt = ["<4siI", f"{len(const)}s"]
+        for _ in range(3):  # position, velocity, effort: u32 length, then n doubles
+            pad = (-(pos - _ORIGIN)) % 4
+            fmt.append("x" * pad + "I")
+            pos += pad + 4
+            pad = (-(pos - _ORIGIN)) % 8
+            fmt.append("x" * pad + "d" * n)
+            pos += pad + 8 * n
+        tail = (-pos) % 4
+        fmt.append("x" * tail)
+        self.names = tuple(names)
+        self._const = bytes(const)
+        self._struct = struct.Struct("".join(fmt))
+        self.size = pos + tail
+
+    def pack(
+        self,
+        stamp_ns: int,
+        position: Sequence[float],
+        velocity: Sequence[float],
+        effort: Sequence[float],
+    ) -> bytes:
+        n = len(self.names)
+        if not len(position) == len(velocity) == len(effort) == n:
+            raise ValueError(
+                f"position/velocity/effort: lengths {len(position)}/{len(velocity)}/"
+                f"{len(effort)}, this codec packs {n} (one per name)"
+            )
+        return self._struct.pack(
+            _ENCAPSULATION,
+            stamp_ns // _NS,
+            stamp_ns % _NS,
+            self._const,
+            n,
+            *position,
+            n,
+            *velocity,
+            n,
+            *effort,
+        )
 
 
 _U32 = struct.Struct("<I")

@@ -4,9 +4,8 @@ Per tick n, exactly as lockstep over DDS does it: the HAL core samples tick n; t
 become the same bytes the HAL node publishes; the detector's tick pairer and core run on the
 same values; each controller answers tick n from sample(n) and phase(n); the HAL core applies
 the answers through its safety layer and steps. Every message is packed by the same functions
-the nodes publish with (JointState, the one still built as a message object, is serialised by
-rclpy with its padding zeroed), so every recorded topic equals the lockstep bag's bytes for the
-same seed (tests/system checks it). What fast mode does not record: the
+the nodes publish with, so every recorded topic equals the lockstep bag's bytes for the same
+seed (tests/system checks it). What fast mode does not record: the
 nodes' /diagnostics (their content is wall-clock statistics of processes that do not exist
 here) and /clock.
 """
@@ -18,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from rclpy.serialization import serialize_message
 
 from exo_pantoe_msgs.msg import MotorCommand
 
@@ -31,13 +29,10 @@ from ..impedance.convert import pack_command, pack_state
 from ..recording.writer import BagWriter
 from .compose import compose
 from .errors import OrchestrationError
-from .padding import PaddingZeroer
 from .progress import ProgressBar
 from .run import fixed_parameters, run_dir_of
 from .scenario import Scenario, node_parameters
 from .stack import StackResult, git_commit, walked_strides
-
-_ZEROER = PaddingZeroer()
 
 MODE_DISABLED = MotorCommand.MODE_DISABLED
 MODE_CURRENT = MotorCommand.MODE_CURRENT
@@ -53,22 +48,16 @@ TYPES = {
 
 
 class _Topic:
-    """One bag topic, counting `seq` as CountingPublisher does (JointState has no seq)."""
+    """One bag topic, counting `seq` as CountingPublisher does (JointState has none)."""
 
-    def __init__(self, writer: BagWriter, topic: str, type_name: str, counted: bool = True):
+    def __init__(self, writer: BagWriter, topic: str, type_name: str):
         writer.add_topic(topic, type_name)
-        self.writer, self.topic, self.counted, self.count = writer, topic, counted, 0
+        self.writer, self.topic, self.count = writer, topic, 0
 
     def write_bytes(self, data: bytes, log_ns: int) -> None:
         """`data` was packed with `seq = self.count`."""
         self.count += 1
         self.writer.write(self.topic, data, log_ns)
-
-    def write(self, msg: Any, log_ns: int) -> None:
-        if self.counted:
-            msg.seq = self.count
-        self.count += 1
-        self.writer.write(self.topic, _ZEROER.zero(msg, serialize_message(msg)), log_ns)
 
 
 def run_fast(scenario: Scenario, bag: Path) -> StackResult:
@@ -95,7 +84,7 @@ def run_fast(scenario: Scenario, bag: Path) -> StackResult:
         compression=str(rec.get("compression", "zstd")),
         chunk_size=int(rec.get("chunk_size", 1024 * 1024)),
     )
-    out = {t: _Topic(writer, t, ty, counted=t != topics.JOINT_STATES) for t, ty in TYPES.items()}
+    out = {t: _Topic(writer, t, ty) for t, ty in TYPES.items()}
     for joint in comp.controllers:
         out[topics.MOTOR_COMMAND[joint]] = _Topic(
             writer, topics.MOTOR_COMMAND[joint], "exo_pantoe_msgs/msg/MotorCommand"
@@ -157,7 +146,7 @@ def _tick(comp: Any, samples: Any, out: dict[str, _Topic]) -> dict[str, HalComma
         topic.write_bytes(convert.pack_sea_state(samples.joints[j], topic.count), log_ns)
     topic = out[topics.FOOT_SENSORS]
     topic.write_bytes(convert.pack_foot_sensors(samples.foot, topic.count), log_ns)
-    out[topics.JOINT_STATES].write(convert.joint_state(samples), log_ns)
+    out[topics.JOINT_STATES].write_bytes(convert.pack_joint_state(samples), log_ns)
     topic = out[topics.GROUND_TRUTH]
     truth = convert.pack_ground_truth(samples, topic.count)
     if truth is not None:
