@@ -7,7 +7,9 @@ SimGroundTruth, JointState (10 messages), plus /diagnostics at 1 Hz and a latche
 The `recorder` executable (its own process, shipped defaults) records for SECONDS (60; env
 EXO_BENCH_RECORDING_SECONDS overrides), is stopped with SIGINT, and its loss.yaml is compared
 with what was published. Baseline in the same run: the same messages through BagWriter alone
-(no DDS), i.e. the write path's capacity beside the 10 000 messages/s the stack needs.
+(no DDS), i.e. the write path's capacity beside the 10 000 messages/s the stack needs; and
+CPU us per BagWriter.write with its own chunk writer beside the mcap library's Writer
+(`python bench/recording.py --write-cost` prints that alone, in seconds and without DDS).
 Goal: zero lost messages.
 """
 
@@ -107,6 +109,69 @@ def writer_baseline(tmp: Path, seconds: float = 5.0) -> float:
     return n / (time.process_time() - start)
 
 
+def write_cost(tmp: Path, rounds: int = 5, ticks: int = 2000) -> tuple[float, float, float]:
+    """CPU us per BagWriter.write: (own chunk writer, mcap library Writer, loss counter alone).
+
+    Both writers write the same message mix into a fresh bag (lz4, 1 MiB chunks, the
+    recorder's defaults), rounds interleaved and the best round kept (the machine is shared).
+    The loss counter is stubbed out of both and timed on its own: it is the same code either
+    way, and the write path is what the two differ in."""
+    from rclpy.serialization import serialize_message
+
+    from exo_pantoe_control.recording import BagWriter
+    from exo_pantoe_control.recording import mcap_chunks as mc
+    from exo_pantoe_control.recording import writer as writer_module
+
+    msgs = _messages()
+    types = {
+        t: f"{type(m).__module__.split('.')[0]}/msg/{type(m).__name__}" for t, m in msgs.items()
+    }
+    items = [(t, serialize_message(m)) for t, m in msgs.items()]
+    n = ticks * len(items)
+    best = {"ours": float("inf"), "library": float("inf"), "loss": float("inf")}
+    for r in range(rounds):
+        for name, impl in (("ours", mc.ChunkedMcapWriter), ("library", mc.LibraryWriter)):
+            writer_module.ChunkedMcapWriter = impl  # type: ignore[assignment,misc]
+            try:
+                w = BagWriter(tmp / f"cost_{name}_{r}", types, {"scenario": "bench"})
+            finally:
+                writer_module.ChunkedMcapWriter = mc.ChunkedMcapWriter  # type: ignore[misc]
+            loss = w.loss
+            w.loss = _NoLoss()  # type: ignore[assignment]
+            start = time.process_time()
+            for tick in range(ticks):
+                log = tick * 1_000_000
+                for topic, d in items:
+                    w.write(topic, d, log)
+            best[name] = min(best[name], (time.process_time() - start) / n * 1e6)
+            w.loss = loss
+            w.close()
+            start = time.process_time()
+            for _ in range(ticks):
+                for topic, d in items:
+                    loss.observe(topic, d)
+            best["loss"] = min(best["loss"], (time.process_time() - start) / n * 1e6)
+    return best["ours"], best["library"], best["loss"]
+
+
+class _NoLoss:
+    def observe(self, topic: str, cdr: bytes) -> None:
+        """Nothing: the loss counter is timed apart."""
+
+
+def print_write_cost(tmp: Path) -> dict[str, float]:
+    ours, library, loss = write_cost(tmp)
+    print(f"{'':34s}{'value':>12s}{'baseline':>12s}{'ratio':>8s}")
+    label = "write per message [us] (vs mcap)"
+    print(f"{label:34s}{ours:>12.2f}{library:>12.2f}{library / ours:>8.1f}")
+    print(f"{'loss counter per message [us]':34s}{loss:>12.2f}")
+    return {
+        "recording_write_us_per_msg": ours,
+        "recording_write_us_per_msg_mcap_writer": library,
+        "recording_loss_us_per_msg": loss,
+    }
+
+
 def _cpu_seconds(pid: int) -> float:
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
@@ -129,6 +194,7 @@ def main() -> dict[str, float]:
     rclpy.init()
     node = Node("bench_recording_publisher")
     try:
+        costs = print_write_cost(tmp)
         baseline = writer_baseline(tmp)
         params = {
             "recorder": {
@@ -251,6 +317,7 @@ def main() -> dict[str, float]:
             "recording_publisher_overruns": float(overruns),
             "recording_writer_capacity_msgs_per_s": baseline,
             "recording_cpu_per_s": cpu / wall,
+            **costs,
         }
     finally:
         if proc is not None and proc.poll() is None:
@@ -261,4 +328,11 @@ def main() -> dict[str, float]:
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["--write-cost"]:  # the write path alone: no DDS, a few seconds
+        scratch = Path(tempfile.mkdtemp(prefix="exo_bench_write_cost_"))
+        try:
+            print_write_cost(scratch)
+        finally:
+            shutil.rmtree(scratch, ignore_errors=True)
+    else:
+        main()

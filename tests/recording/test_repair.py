@@ -92,3 +92,33 @@ def test_cli_errors_without_traceback(tmp_path: Path, capsys) -> None:
     assert "not a rosbag2 directory" in capsys.readouterr().err
     with pytest.raises(NotABagError):
         repair(tmp_path / "empty")
+
+
+@pytest.mark.parametrize("compression", ["none", "lz4"])
+def test_cut_inside_and_after_a_chunk_for_each_compression(
+    tmp_path: Path, compression: str
+) -> None:
+    """The write path's chunks and indexes are what repair expects, for every compression."""
+    whole = tmp_path / "whole" / "bag"
+    with BagWriter(
+        whole, TOPICS, {"scenario": "cut"}, compression=compression, chunk_size=2048
+    ) as w:
+        for topic, _m, data, log in ITEMS:
+            w.write(topic, data, log)
+    ends = _chunk_ends(whole)
+    assert len(ends) > 4
+    # Just after chunk 3's record (its message index torn off), then inside chunk 4's record.
+    for name, cut, expected in (
+        ("after", ends[2][0] + 5, ends[2][1]),
+        ("inside", (ends[2][0] + ends[3][0]) // 2, ends[2][1]),
+    ):
+        bag = tmp_path / name / "bag"
+        shutil.copytree(whole, bag)
+        with (bag / "bag_0.mcap").open("r+b") as f:
+            f.truncate(cut)
+        res = repair(bag)
+        assert not res.was_complete
+        assert sum(res.counts.values()) == expected, name
+        with AnyReader([bag]) as reader:
+            got = [(c.topic, ts, bytes(raw)) for c, ts, raw in reader.messages()]
+        assert got == [(t, log, d) for t, _m, d, log in ITEMS[:expected]], name

@@ -7,6 +7,9 @@ bytes, a topic and a log time. Each topic's type gets its full `ros2msg` definit
 Crash safety: the MCAP stream is written unbuffered, so when a chunk is complete it is in the
 operating system's hands at once; a SIGKILL loses only the chunk being filled (at most
 `chunk_size` bytes), and `exo-pantoe-bag repair` rebuilds the summary and metadata.
+
+The MCAP records come from `mcap_chunks.ChunkedMcapWriter`: the same bytes as the mcap
+library's Writer, at about a fifth of its cost per message (docs/recording.md).
 """
 
 from __future__ import annotations
@@ -14,20 +17,14 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import IO, Any, cast
-
-from mcap.writer import CompressionType, Writer
+from typing import Any
 
 from . import metadata as md
 from .errors import SchemaError, WriterError
 from .loss import LossCounter, write_report
+from .mcap_chunks import COMPRESSIONS, ChunkedMcapWriter
 from .schema import message_definition, type_hash
 
-COMPRESSIONS = {
-    "none": CompressionType.NONE,
-    "zstd": CompressionType.ZSTD,
-    "lz4": CompressionType.LZ4,
-}
 MIN_CHUNK = 1024
 MAX_CHUNK = 256 * 1024 * 1024
 PROVENANCE_RECORD = "exo_pantoe.provenance"
@@ -35,7 +32,7 @@ PROVENANCE_RECORD = "exo_pantoe.provenance"
 
 class _UnbufferedFile:
     """A write-only file object without a user-space buffer (so a killed process loses nothing
-    that the MCAP writer has already emitted). The mcap Writer needs write() and tell()."""
+    that the MCAP writer has already emitted). The MCAP writer needs write() and tell()."""
 
     def __init__(self, path: Path) -> None:
         self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
@@ -98,18 +95,12 @@ class BagWriter:
         self.provenance: dict[str, Any] = dict(metadata or {})
         self._definitions = definitions
         self._stream = _UnbufferedFile(self.path / self.storage_file)
-        self._mcap = Writer(
-            cast("IO[bytes]", self._stream),
-            chunk_size=chunk_size,
-            compression=COMPRESSIONS[compression],
-        )
+        self._mcap = ChunkedMcapWriter(self._stream, chunk_size, compression)
         self._mcap.start(profile="ros2", library="exo_pantoe_control.recording")
         self._schemas: dict[str, int] = {}
-        self._channels: dict[str, int] = {}
+        self._channels: dict[str, tuple[int, md.TopicInfo]] = {}  # topic: (channel id, info)
         self._topics: dict[str, md.TopicInfo] = {}
         self.loss = LossCounter()
-        self.start_ns: int | None = None
-        self.end_ns = 0
         self.closed = False
         if self.provenance:
             self._mcap.add_metadata(PROVENANCE_RECORD, md.custom_data(self.provenance))
@@ -138,12 +129,13 @@ class BagWriter:
             )
         info = md.TopicInfo(topic, type_name, type_hash=_safe_hash(type_name))
         qos_yaml = md.dump_yaml(info.qos)
-        self._channels[topic] = self._mcap.register_channel(
+        channel_id = self._mcap.register_channel(
             topic=topic,
             message_encoding="cdr",
             schema_id=self._schemas[type_name],
             metadata={"offered_qos_profiles": qos_yaml},
         )
+        self._channels[topic] = (channel_id, info)
         self._topics[topic] = info
         self.loss.add_topic(topic, definition)
         if self._started:  # keep the topic list on disk current (a crash then still names it)
@@ -161,23 +153,35 @@ class BagWriter:
         self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None
     ) -> None:
         """Append one serialized (CDR, encapsulation included) message."""
-        channel = self._channels.get(topic)
-        if channel is None:
+        # Called ~10 times per simulated millisecond in fast mode: no work here that can wait
+        # for the end of a chunk (times and counts are derived from the message index there).
+        slot = self._channels.get(topic)
+        if slot is None:
             self._check_open()
             raise WriterError(f"topic {topic}: not registered (add_topic first)")
-        info = self._topics[topic]
+        channel_id, info = slot
+        seq = info.count
         self._mcap.add_message(
-            channel_id=channel,
-            log_time=log_time_ns,
-            data=data,
-            publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
-            sequence=info.count & 0xFFFFFFFF,
+            channel_id,
+            seq & 0xFFFFFFFF,
+            log_time_ns,
+            log_time_ns if publish_time_ns is None else publish_time_ns,
+            data,
         )
-        info.count += 1
+        info.count = seq + 1
         self.loss.observe(topic, data)
-        if self.start_ns is None or log_time_ns < self.start_ns:
-            self.start_ns = log_time_ns
-        self.end_ns = max(self.end_ns, log_time_ns)
+
+    @property
+    def start_ns(self) -> int | None:
+        """Earliest log time written so far (None before the first message)."""
+        times = self._mcap.message_times()
+        return None if times is None else times[0]
+
+    @property
+    def end_ns(self) -> int:
+        """Latest log time written so far (0 before the first message)."""
+        times = self._mcap.message_times()
+        return 0 if times is None else times[1]
 
     # -- end ------------------------------------------------------------------------------
     def close(self) -> dict[str, Any]:
@@ -187,6 +191,7 @@ class BagWriter:
         if self.closed:
             return self.loss.report()
         self.closed = True
+        self._channels = {}  # so write() refuses with "writer is closed" at no per-message cost
         try:
             self._mcap.finish()
             self._stream.fsync()
