@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+import struct
 from dataclasses import astuple
 from typing import Any
 
@@ -223,3 +224,27 @@ def _state_data(n: int, x: float) -> Any:
         else:
             values[name] = x + i if math.isfinite(x) else x
     return ControllerStateData(**values)
+
+
+@given(joint=st.sampled_from(["ankle", "toe"]), stamp=stamps, seq=ints, n=ints, x=floats)
+def test_command_from_cdr(joint: str, stamp: int, seq: int, n: int, x: float) -> None:
+    """What the HAL applies from a command's bytes: packed by a controller, or big-endian CDR
+    (decoded by rclpy's path)."""
+    from exo_pantoe_control.hardware.core import HalCommand
+    from exo_pantoe_control.impedance import convert as ic
+
+    for current, mode in ((None, 0), (x, 1)):
+        cmd = convert.command_from_cdr(ic.pack_command(joint, stamp, n, current, seq))
+        assert cmd.mode == mode and cmd.answers_tick == n
+        assert _same_bits(struct.pack("<d", cmd.current), struct.pack("<d", x if mode else 0.0))
+    msg = ic.command_msg(joint, convert.stamp(stamp), n, x)
+    ts = _store()
+    name = "exo_pantoe_msgs/msg/MotorCommand"
+    big = bytes(
+        ts.serialize_cdr(ts.deserialize_cdr(serialize(msg), name), name, little_endian=False)
+    )
+    assert big[:2] == b"\x00\x00"
+    got = convert.command_from_cdr(big)
+    assert (got.mode, got.answers_tick) == (1, n)
+    assert got.current == x or (math.isnan(got.current) and math.isnan(x))
+    assert isinstance(got, HalCommand)

@@ -55,12 +55,24 @@ def _write(tmp_path: Path, data: dict[str, Any]) -> str:
         ({"colour": "red"}, "unknown field(s) ['colour']"),
         ({"parameters": {"knee_node": {}}}, "parameters: unknown node 'knee_node'"),
         ({"seed": "x"}, "seed: expected int"),
+        ({"priority": 100}, "priority: 100 is outside the allowed range [0, 99]"),
+        ({"priority": -1}, "priority: -1 is outside the allowed range [0, 99]"),
+        ({"priority": True}, "priority: expected int"),
     ],
 )
 def test_bad_scenarios_name_the_field(tmp_path: Path, data: dict[str, Any], fragment: str) -> None:
     with pytest.raises(ScenarioError) as err:
         scen.load(_write(tmp_path, data))
     assert fragment in str(err.value)
+
+
+def test_priority_default_override_and_record() -> None:
+    s = scen.load("active_toe")
+    assert s.priority == scen.DEFAULT_PRIORITY == 10
+    assert s.with_overrides(priority=0).priority == 0
+    assert s.with_overrides(priority=0).to_dict()["priority"] == 0
+    with pytest.raises(ScenarioError, match=r"priority: 120 is outside the allowed range"):
+        s.with_overrides(priority=120)
 
 
 def test_unknown_name_lists_shipped() -> None:

@@ -85,6 +85,30 @@ def test_no_watchdog_trip_and_no_loss(lockstep_run: tuple[Path, str]) -> None:
     assert len(msgs["/exo/ankle/motor_command"]) >= n - 1
 
 
+def test_critical_path_ran_at_fifo_and_the_bag_says_so(lockstep_run: tuple[Path, str]) -> None:
+    """The HAL reports its scheduling on /diagnostics; the provenance records what was applied."""
+    import yaml
+
+    from exo_pantoe_control.common import sched
+    from exo_pantoe_control.recording import metadata
+
+    bag, _ = lockstep_run
+    expected = "SCHED_FIFO 10" if sched.fifo_permitted(10) else "SCHED_OTHER 0"
+    seen = {
+        kv.value
+        for msg in read_msgs(bag, ["/diagnostics"])["/diagnostics"]
+        for st in msg.status
+        if st.name == "hardware_node: loop"
+        for kv in st.values
+        if kv.key == "scheduling"
+    }
+    assert seen == {expected}
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    prov = metadata.provenance(info)
+    assert prov["scheduling"]["policy"] == expected.split(maxsplit=1)[0]
+    assert prov["scenario"]["priority"] == 10
+
+
 def test_energy_report_exists_and_is_finite(lockstep_run: tuple[Path, str]) -> None:
     bag, stdout = lockstep_run
     assert "ankle" in stdout and "toe" in stdout

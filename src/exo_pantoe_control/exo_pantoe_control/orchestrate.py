@@ -15,6 +15,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from .common import sched
 from .orchestration import scenario as scen
 from .orchestration.errors import OrchestrationError, ScenarioError
 
@@ -41,6 +42,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="random seed (default: the scenario's)")
     p.add_argument("--clock", choices=scen.CLOCKS, help="lockstep (default) or realtime")
     p.add_argument("--fast", action="store_true", help="one Python loop, no DDS, same bag")
+    p.add_argument(
+        "--priority",
+        type=_priority,
+        help="SCHED_FIFO priority of the HAL, detector and controllers, 0 = normal scheduling "
+        f"(default: the scenario's, {scen.DEFAULT_PRIORITY}; needs root or CAP_SYS_NICE)",
+    )
     p.add_argument("--out", default="bags", help="directory for the new bag (default: bags/)")
     p.add_argument("--compare", action="store_true", help="run the three foot cases, compare")
     p.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: one of this run's own)")
@@ -49,6 +56,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--startup-timeout", type=float, default=30.0, help="seconds a node may take to come up"
     )
     return p
+
+
+def _priority(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from exc
+    try:
+        sched.check_priority(value, "--priority")
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from exc
+    return value
 
 
 def default_domain_id() -> int:
@@ -68,7 +87,7 @@ def bag_path(out: Path, scenario: scen.Scenario) -> Path:
 
 def run_one(args: argparse.Namespace, name: str) -> tuple[int, Path | None]:
     scenario = scen.load(name).with_overrides(
-        strides=args.strides, seed=args.seed, clock=args.clock
+        strides=args.strides, seed=args.seed, clock=args.clock, priority=args.priority
     )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -10,14 +10,16 @@ from collections.abc import Mapping, Sequence
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
 from exo_pantoe_control.hardware.backend import GroundTruth
+from exo_pantoe_control.hardware.core import HalCommand
 from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples
-from exo_pantoe_control.hardware.wire import FixedCodec, JointStateCodec
-from exo_pantoe_msgs.msg import FootSensors, SeaState, SimGroundTruth
+from exo_pantoe_control.hardware.wire import FixedCodec, JointStateCodec, decode
+from exo_pantoe_msgs.msg import FootSensors, MotorCommand, SeaState, SimGroundTruth
 
 _NS = 1_000_000_000
 
@@ -120,6 +122,17 @@ def joint_state(samples: TickSamples) -> JointState:
     return JointState(
         header=header(samples.stamp_ns), name=names, position=pos, velocity=vel, effort=eff
     )
+
+
+def command_from_cdr(data: bytes) -> HalCommand:
+    """A MotorCommand's CDR bytes as the HAL applies them, without building the message object
+    (on lockstep's critical path). Payloads other than little-endian plain CDR, which no
+    publisher on this machine sends, are decoded by rclpy instead."""
+    if data[:4] != b"\x00\x01\x00\x00":
+        msg = deserialize_message(data, MotorCommand)
+        return HalCommand(int(msg.mode), float(msg.current), int(msg.answers_tick))
+    _, (_seq, answers_tick, mode, current), _ = decode(MotorCommand, data)
+    return HalCommand(mode, current, answers_tick)
 
 
 _JS_CODECS: dict[tuple[str, ...], JointStateCodec] = {}

@@ -20,6 +20,8 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
+from exo_pantoe_control.common.sched import policy_of
+
 ON_TIME_NS = 500_000  # a period is on time when its error is under 0.5 ms (and no slot skipped)
 
 
@@ -180,6 +182,7 @@ class LoopThread:
         self.on_error = on_error
         self.warn = warn
         self.error: BaseException | None = None
+        self.scheduling = ""  # the loop thread's policy and priority once it runs
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._main, name=name, daemon=True)
 
@@ -200,6 +203,7 @@ class LoopThread:
             except OSError as exc:  # PermissionError without CAP_SYS_NICE
                 if self.warn is not None:
                     self.warn(f"realtime_priority {self.priority}: not granted ({exc})")
+        self.scheduling = policy_of(0)
         try:
             self.loop.run(self._stop)
         except Exception as exc:

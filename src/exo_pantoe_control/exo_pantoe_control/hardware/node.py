@@ -29,7 +29,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from exo_pantoe_control.common import params as param_specs
-from exo_pantoe_control.common import topics
+from exo_pantoe_control.common import sched, topics
 from exo_pantoe_control.common.clock import ClockMode
 from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS
 from exo_pantoe_control.common.publish import CountingPublisher
@@ -215,6 +215,7 @@ class HardwareNode(Node):
                     topics.MOTOR_COMMAND[j],
                     self._command_callback(j),
                     COMMAND_QOS,
+                    raw=True,
                 )
             )
         period = 1.0 / self._values["diagnostics_rate_hz"]
@@ -321,14 +322,14 @@ class HardwareNode(Node):
             pub.publish_bytes(truth)
 
     # ---- commands --------------------------------------------------------------------------
-    def _command_callback(self, joint: str) -> Callable[[MotorCommand], None]:
-        def callback(msg: MotorCommand) -> None:
-            self._on_command(joint, msg)
+    def _command_callback(self, joint: str) -> Callable[[bytes], None]:
+        def callback(data: bytes) -> None:
+            self._on_command(joint, data)
 
         return callback
 
-    def _on_command(self, joint: str, msg: MotorCommand) -> None:
-        cmd = HalCommand(int(msg.mode), float(msg.current), int(msg.answers_tick))
+    def _on_command(self, joint: str, data: bytes) -> None:
+        cmd = convert.command_from_cdr(data)
         with self._lock:
             core = self._core
             if core is None or not self._active:
@@ -528,10 +529,13 @@ class HardwareNode(Node):
         self._diag_pub.publish(convert.diagnostics(stamp, statuses))
 
     def _diagnostic_statuses(self, core: HalCore) -> list[diagnostics.StatusEntry]:
-        figures: dict[str, object] = {}
+        # This runs in the executor's thread: the process's main thread.
+        figures: dict[str, object] = {"scheduling": sched.policy_of(0)}
         level, message = diagnostics.OK, ""
         if self._mode is ClockMode.REALTIME:
             figures.update(self.loop_stats())
+            if self._loop is not None and self._loop.scheduling:
+                figures["loop_scheduling"] = self._loop.scheduling
             figures["latency_p50_ms"] = self._latency.percentile(50) * 1e-6
             figures["latency_p99_ms"] = self._latency.percentile(99) * 1e-6
             for j, n in self._misses.items():

@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from ..common import topics
+from ..common import sched, topics
 from .compose import sim_calibration
 from .errors import OrchestrationError
 from .progress import ProgressBar
 from .scenario import Scenario, node_parameters
-from .stack import Stack, StackResult, git_commit, provenance, walked_strides
+from .stack import FIFO_NODES, Stack, StackResult, git_commit, provenance, walked_strides
 
 FAILURE_GRACE = 0.5  # s of wall clock between a detected failure and the orderly stop
 
@@ -42,6 +43,28 @@ def fixed_parameters(scenario: Scenario, bag: Path) -> dict[str, dict[str, Any]]
     return fixed
 
 
+def applied_priority(requested: int) -> int:
+    """`requested` if this process may hand out SCHED_FIFO at it, else 0, with a warning."""
+    if requested == 0 or sched.fifo_permitted(requested):
+        return requested
+    print(
+        f"exo-pantoe-run: warning: priority {requested}: SCHED_FIFO is not permitted here "
+        "(needs root or CAP_SYS_NICE); the nodes run at normal priority, which is slower and, "
+        "in realtime, less punctual (lockstep results are the same)",
+        file=sys.stderr,
+    )
+    return 0
+
+
+def scheduling(priority: int) -> dict[str, Any]:
+    """What the provenance says of the nodes' scheduling."""
+    return {
+        "policy": "SCHED_FIFO" if priority else "SCHED_OTHER",
+        "priority": priority,
+        "nodes": list(FIFO_NODES) if priority else [],
+    }
+
+
 def run_stack(
     scenario: Scenario, bag: Path, domain_id: int, startup_timeout: float = 30.0
 ) -> StackResult:
@@ -52,8 +75,13 @@ def run_stack(
         for n in scenario.nodes
         if n != topics.RECORDER
     }
-    fixed[topics.RECORDER]["provenance"] = provenance(scenario, all_params, git_commit())
-    stack = Stack(scenario, bag, domain_id, fixed, startup_timeout=startup_timeout)
+    priority = applied_priority(scenario.priority)
+    fixed[topics.RECORDER]["provenance"] = provenance(
+        scenario, all_params, git_commit(), scheduling=scheduling(priority)
+    )
+    stack = Stack(
+        scenario, bag, domain_id, fixed, startup_timeout=startup_timeout, priority=priority
+    )
     bar = ProgressBar(scenario.strides, scenario.name)
     start = time.monotonic()
     failure = ""

@@ -7,6 +7,8 @@ A scenario is YAML:
     strides: 20                   # default stride count of a run
     seed: 1
     clock: lockstep               # lockstep | realtime
+    priority: 10                  # SCHED_FIFO priority of the HAL, detector and controllers
+                                  # (0 = normal scheduling; the recorder always runs normally)
     speed: 1.1                    # m/s (the paper's subject)
     speed_schedule: []            # [[time_s, speed_mps], ...] piecewise linear; overrides speed
     nodes: [hardware_node, gait_phase_detector, ankle_controller, toe_controller, recorder]
@@ -29,7 +31,7 @@ from typing import Any
 
 import yaml
 
-from ..common import topics
+from ..common import sched, topics
 from .errors import ScenarioError
 
 CLOCKS = ("lockstep", "realtime")
@@ -37,6 +39,7 @@ REQUIRED_NODES = (topics.HARDWARE_NODE, topics.RECORDER)
 SHIPPED = ("rigid_plate", "passive_toe", "active_toe")
 SPEED_RANGE = (0.2, 2.5)  # m/s: what the wearer model's normative data can be scaled to
 MAX_STRIDES = 100_000
+DEFAULT_PRIORITY = 10  # low for SCHED_FIFO: below the kernel's own threaded interrupts (50)
 
 
 @dataclass(frozen=True)
@@ -52,10 +55,15 @@ class Scenario:
     expected_commands: tuple[str, ...]
     parameters: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     source: str = ""
+    priority: int = DEFAULT_PRIORITY
 
     def with_overrides(self, **changes: Any) -> Scenario:
         data = {k: getattr(self, k) for k in self.__dataclass_fields__}
         data.update({k: v for k, v in changes.items() if v is not None})
+        try:
+            sched.check_priority(data["priority"])
+        except ValueError as exc:
+            raise ScenarioError(f"{self.source or self.name}: {exc}") from exc
         return Scenario(**data)
 
     def to_dict(self) -> dict[str, Any]:
@@ -65,6 +73,7 @@ class Scenario:
             "strides": self.strides,
             "seed": self.seed,
             "clock": self.clock,
+            "priority": self.priority,
             "speed": self.speed,
             "speed_schedule": [list(p) for p in self.speed_schedule],
             "nodes": list(self.nodes),
@@ -132,6 +141,11 @@ def from_mapping(data: Any, source: str = "") -> Scenario:
     clock = get("clock", str, "lockstep")
     if clock not in CLOCKS:
         raise ScenarioError(f"{where}: clock: {clock!r} is not one of {', '.join(CLOCKS)}")
+    priority = get("priority", int, DEFAULT_PRIORITY)
+    try:
+        sched.check_priority(priority)
+    except ValueError as exc:
+        raise ScenarioError(f"{where}: {exc}") from exc
     speed = get("speed", float, 1.1)
     _check_speed(where, "speed", speed)
     schedule_raw = get("speed_schedule", list, [])
@@ -179,6 +193,7 @@ def from_mapping(data: Any, source: str = "") -> Scenario:
         expected_commands=expected,
         parameters={k: dict(v) for k, v in parameters.items()},
         source=source,
+        priority=priority,
     )
 
 

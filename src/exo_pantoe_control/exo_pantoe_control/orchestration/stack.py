@@ -21,7 +21,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from ..common import topics
+from ..common import sched, topics
 from .errors import OrchestrationError
 from .lifecycle_client import LifecycleClient
 from .processes import NodeProcess, executable
@@ -29,6 +29,13 @@ from .scenario import Scenario, node_parameters, params_file_text
 
 PACKAGE = "exo_pantoe_control"
 # Activation order: everything that listens first, the HAL (the source of ticks) last.
+# The tick's critical path; the recorder stays at normal priority and fills the gaps.
+FIFO_NODES = (
+    topics.HARDWARE_NODE,
+    topics.GAIT_PHASE_DETECTOR,
+    topics.ANKLE_CONTROLLER,
+    topics.TOE_CONTROLLER,
+)
 ACTIVATION_ORDER = (
     topics.RECORDER,
     topics.GAIT_PHASE_DETECTOR,
@@ -137,9 +144,14 @@ class Stack:
         bag: Path,
         domain_id: int,
         fixed: Mapping[str, Mapping[str, Any]],
+        *,
         startup_timeout: float = 30.0,
+        priority: int = 0,
     ) -> None:
+        """priority: SCHED_FIFO priority given to the FIFO_NODES' processes (0 = none); the
+        caller has checked that it is permitted (sched.fifo_permitted)."""
         self.scenario = scenario
+        self.priority = priority
         self.bag = bag
         self.env = run_environment(domain_id)
         self.fixed = fixed
@@ -160,7 +172,17 @@ class Stack:
             pfile.parent.mkdir(parents=True, exist_ok=True)
             pfile.write_text(params_file_text(name, params))
             argv = [str(executable(PACKAGE, name)), "--ros-args", "--params-file", str(pfile)]
-            self.procs[name] = NodeProcess(name, argv, self.env, run_dir / "logs" / f"{name}.log")
+            proc = NodeProcess(name, argv, self.env, run_dir / "logs" / f"{name}.log")
+            self.procs[name] = proc
+            if self.priority and name in FIFO_NODES:
+                try:
+                    sched.set_fifo(proc.pid, self.priority)
+                except ProcessLookupError:
+                    pass  # it died at once: dead_node() reports it with its log
+                except OSError as exc:
+                    raise OrchestrationError(
+                        f"{name}: SCHED_FIFO {self.priority} refused ({exc})"
+                    ) from exc
 
     def dead_node(self) -> tuple[str, str] | None:
         for name, proc in self.procs.items():
@@ -289,17 +311,22 @@ class Stack:
         return results
 
 
-def provenance(scenario: Scenario, params: Mapping[str, Any], commit: str) -> str:
-    return yaml.safe_dump(
-        {
-            "scenario": scenario.to_dict(),
-            "seed": scenario.seed,
-            "clock": scenario.clock,
-            "git_commit": commit,
-            "parameters": dict(params),
-        },
-        sort_keys=True,
-    )
+def provenance(
+    scenario: Scenario,
+    params: Mapping[str, Any],
+    commit: str,
+    scheduling: Mapping[str, Any] | None = None,
+) -> str:
+    doc: dict[str, Any] = {
+        "scenario": scenario.to_dict(),
+        "seed": scenario.seed,
+        "clock": scenario.clock,
+        "git_commit": commit,
+        "parameters": dict(params),
+    }
+    if scheduling is not None:
+        doc["scheduling"] = dict(scheduling)
+    return yaml.safe_dump(doc, sort_keys=True)
 
 
 def git_commit() -> str:
