@@ -17,7 +17,9 @@ from typing import Any
 JOINTS = ("ankle", "toe")
 
 
-def _init(domain: int) -> Any:
+def _init(domain: int, priority: int = 0) -> Any:
+    if priority:  # before rclpy starts its threads, so that they inherit it
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     import rclpy
@@ -26,8 +28,8 @@ def _init(domain: int) -> Any:
     return rclpy
 
 
-def _echo_controller(domain: int, joint: str, stop: Any) -> None:
-    rclpy = _init(domain)
+def _echo_controller(domain: int, joint: str, stop: Any, priority: int = 0) -> None:
+    rclpy = _init(domain, priority)
     from exo_pantoe_control.common.qos import COMMAND_QOS, STATE_QOS
     from exo_pantoe_msgs.msg import MotorCommand, SeaState
 
@@ -65,8 +67,10 @@ def _raw_recorder(domain: int, stop: Any, counts: Any) -> None:
     rclpy.shutdown()
 
 
-def _lockstep_hal(domain: int, ticks: int, subscribers: int, result: Any) -> None:
-    rclpy = _init(domain)
+def _lockstep_hal(
+    domain: int, ticks: int, subscribers: int, result: Any, priority: int = 0
+) -> None:
+    rclpy = _init(domain, priority)
     from exo_pantoe_control.common.qos import COMMAND_QOS, STATE_QOS
     from exo_pantoe_msgs.msg import MotorCommand, SeaState
 
@@ -107,18 +111,24 @@ def _lockstep_hal(domain: int, ticks: int, subscribers: int, result: Any) -> Non
     rclpy.shutdown()
 
 
-def lockstep_echo_rate(ticks: int = 3000, domain: int = 91, recorder: bool = True) -> float:
-    """Ticks per second of the bare lockstep echo (HAL + 2 echo controllers [+ raw recorder])."""
+def lockstep_echo_rate(
+    ticks: int = 3000, domain: int = 91, recorder: bool = True, priority: int = 0
+) -> float:
+    """Ticks per second of the bare lockstep echo (HAL + 2 echo controllers [+ raw recorder]);
+    `priority`: SCHED_FIFO of the HAL and the echoes as the orchestrator gives the stack's
+    critical path (the recorder stays at normal priority)."""
     ctx = mp.get_context("spawn")
     stop = ctx.Event()
     rate = ctx.Value("d", 0.0)
     count = ctx.Value("i", 0)
-    procs = [ctx.Process(target=_echo_controller, args=(domain, j, stop)) for j in JOINTS]
+    procs = [ctx.Process(target=_echo_controller, args=(domain, j, stop, priority)) for j in JOINTS]
     if recorder:
         procs.append(ctx.Process(target=_raw_recorder, args=(domain, stop, count)))
     for p in procs:
         p.start()
-    hal = ctx.Process(target=_lockstep_hal, args=(domain, ticks, 2 if recorder else 1, rate))
+    hal = ctx.Process(
+        target=_lockstep_hal, args=(domain, ticks, 2 if recorder else 1, rate, priority)
+    )
     hal.start()
     hal.join(timeout=180)
     stop.set()

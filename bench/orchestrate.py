@@ -13,6 +13,9 @@ from typing import Any
 import yaml
 from rosbags.highlevel import AnyReader
 
+from exo_pantoe_control.common import sched
+from exo_pantoe_control.orchestration import scenario as scen
+
 try:
     from bench import ceiling, dds_baseline
 except ModuleNotFoundError:  # run as `python bench/orchestrate.py`: the repo root is not on path
@@ -98,15 +101,34 @@ def main() -> dict[str, float]:
     res: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
+        # The stack runs its critical path at SCHED_FIFO when permitted (scenario `priority`);
+        # the bare echo is measured both ways, so either comparison can be made.
+        prio = scen.DEFAULT_PRIORITY if sched.fifo_permitted(scen.DEFAULT_PRIORITY) else 0
         echo = dds_baseline.lockstep_echo_rate(ticks=3000)
+        echo_fifo = dds_baseline.lockstep_echo_rate(ticks=3000, priority=prio) if prio else echo
         lock_rtf, _ = _run(out)
+        lock_normal, _ = _run(out, "--priority", "0")
         fast_rtf, _ = _run(out, "--fast")
-        res.update(baseline_echo_ticks_per_s=echo, lockstep_rtf=lock_rtf, fast_rtf=fast_rtf)
-        print(f"bare-DDS lockstep echo (HAL + 2 echo ctrl + raw recorder): {echo:7.0f} ticks/s")
+        res.update(
+            baseline_echo_ticks_per_s=echo,
+            baseline_echo_fifo_ticks_per_s=echo_fifo,
+            lockstep_rtf=lock_rtf,
+            lockstep_normal_priority_rtf=lock_normal,
+            fast_rtf=fast_rtf,
+        )
+        print("bare-DDS lockstep echo (HAL + 2 echo ctrl + raw recorder):")
+        print(f"   normal priority:                {echo:7.0f} ticks/s")
+        print(f"   HAL + echoes at SCHED_FIFO {prio:2d}:   {echo_fifo:7.0f} ticks/s")
         print(
-            f"lockstep, five nodes with models: RTF {lock_rtf:5.2f}x = {lock_rtf * 1000:5.0f} "
-            f"ticks/s ({lock_rtf * 1000 / echo:4.2f} of the bare echo)  goal >= 1x: "
+            f"lockstep, five nodes with models, critical path at SCHED_FIFO {prio}: RTF "
+            f"{lock_rtf:5.2f}x = {lock_rtf * 1000:5.0f} ticks/s "
+            f"({lock_rtf * 1000 / echo_fifo:4.2f} of the FIFO echo, "
+            f"{lock_rtf * 1000 / echo:4.2f} of the normal one)  goal >= 1x: "
             f"{'met' if lock_rtf >= 1 else 'NOT met'}"
+        )
+        print(
+            f"lockstep, five nodes, all at normal priority (--priority 0): RTF {lock_normal:5.2f}x"
+            f" ({lock_normal * 1000 / echo:4.2f} of the normal echo)"
         )
         print(
             f"fast mode (no DDS):               RTF {fast_rtf:5.2f}x  goal >= 20x: "
