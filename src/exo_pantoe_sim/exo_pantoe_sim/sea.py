@@ -141,6 +141,12 @@ class SeaPlant:
         self.substeps = 1
         self.iterations = 2  # force evaluations per substep (implicit-midpoint fixed point)
         self._dw = (0.0, 0.0)  # velocity changes of the last substep (the next first guess)
+        # The linkage partials at the last (joint angle, motor angle) asked for, keyed by the
+        # float objects themselves: the end state of a step is asked for four times (its energy,
+        # the sensors, the device torque, the next step's start), and a write to the public
+        # state is a new object, so it can never hit a stale entry.
+        self._partials_key: tuple[float, float] | None = None
+        self._partials_val = (0.0, 0.0, 0.0)
         # state
         self.motor_angle = 0.0  # [rad], true (no encoder offset)
         self.motor_velocity = 0.0  # [rad/s]
@@ -197,9 +203,19 @@ class SeaPlant:
         self.substeps = max(1, math.ceil(self.frequency_bound(load_stiffness) * dt / omega_h))
         return self.substeps
 
+    def _partials(self, qj: float, qm: float) -> tuple[float, float, float]:
+        """`linkage.partials(qj, ratio * qm)`, remembered for the last (qj, qm) objects."""
+        key = self._partials_key
+        if key is not None and key[0] is qj and key[1] is qm:
+            return self._partials_val
+        val = self.joint.linkage.partials(qj, self._ratio * qm)
+        self._partials_key = (qj, qm)
+        self._partials_val = val
+        return val
+
     def spring_deflection(self) -> float:
         """True spring deflection now [m]."""
-        return self.joint.linkage.partials(self.joint_angle, self._ratio * self.motor_angle)[0]
+        return self._partials(self.joint_angle, self.motor_angle)[0]
 
     def spring_energy(self) -> float:
         """Energy stored in the spring now [J]."""
@@ -210,7 +226,7 @@ class SeaPlant:
 
     def device_torque(self) -> float:
         """Device torque on the joint now [N m]."""
-        x, dx_dth, _ = self.joint.linkage.partials(self.joint_angle, self._ratio * self.motor_angle)
+        x, dx_dth, _ = self._partials(self.joint_angle, self.motor_angle)
         f = 0.0 if (self._tension_only and x < 0.0) else self._k * x
         return -f * dx_dth
 
@@ -476,10 +492,9 @@ class SeaPlant:
 
     def _energy(self, qj: float, qm: float) -> float:
         """Elastic energy: the spring plus the ball-screw end stop if it is engaged."""
-        nut = self._ratio * qm
-        x = self.joint.linkage.partials(qj, nut)[0]
+        x = self._partials(qj, qm)[0]
         e = 0.0 if (self._tension_only and x < 0.0) else 0.5 * self._k * x * x
-        return e + self._end_energy(nut)
+        return e + self._end_energy(self._ratio * qm)
 
     def _end_energy(self, nut: float) -> float:
         """Energy in the ball-screw end stops at this nut position [J]."""

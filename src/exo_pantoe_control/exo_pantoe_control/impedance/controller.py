@@ -45,6 +45,9 @@ def transmission_for(joint: JointDescription) -> Transmission:
 
 
 _PHASE_VALUES = frozenset(int(p) for p in Phase)
+# Phase by value without Phase(...)'s enum machinery (per tick).
+_PHASE_BY_VALUE = {int(p): p for p in Phase}
+_LATCHED = int(LATCHED_FAULTS)
 
 # Below this |moment arm| [m] no spring force can make a torque: ask for none.
 MIN_MOMENT_ARM = 1e-4
@@ -201,7 +204,7 @@ class SeaImpedanceController:
 
         phase = Phase.UNKNOWN
         if phase_info is not None and phase_info.phase in _PHASE_VALUES:
-            phase = Phase(phase_info.phase)  # an out-of-range value counts as UNKNOWN
+            phase = _PHASE_BY_VALUE[phase_info.phase]  # an out-of-range value counts as UNKNOWN
         stale = phase_info is not None and sample.tick - phase_info.tick > self._stale_ticks
         transparent = phase == Phase.UNKNOWN or stale
         active_phase = Phase.UNKNOWN if transparent else phase
@@ -209,17 +212,15 @@ class SeaImpedanceController:
 
         # A latched fault, or a reading the HAL could not derive (NaN: the linkage does not
         # close), is answered DISABLED: no torque can be computed from it.
-        faulted = bool(int(sample.status) & int(LATCHED_FAULTS)) or not all(
-            math.isfinite(v)
-            for v in (
-                sample.joint_angle,
-                sample.joint_velocity,
-                sample.spring_force,
-                sample.joint_torque,
-                sample.moment_arm,
-                sample.motor_angle,
-                sample.motor_velocity,
-            )
+        isfinite = math.isfinite
+        faulted = bool(int(sample.status) & _LATCHED) or not (
+            isfinite(sample.joint_angle)
+            and isfinite(sample.joint_velocity)
+            and isfinite(sample.spring_force)
+            and isfinite(sample.joint_torque)
+            and isfinite(sample.moment_arm)
+            and isfinite(sample.motor_angle)
+            and isfinite(sample.motor_velocity)
         )
         if faulted:
             self.reset()

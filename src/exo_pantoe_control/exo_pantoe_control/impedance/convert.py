@@ -7,6 +7,7 @@ packers must equal byte for byte (tests/hardware/test_wire.py), and what tools u
 
 from __future__ import annotations
 
+from operator import attrgetter
 from typing import Any
 
 from exo_pantoe_control.hardware.wire import FixedCodec, decode
@@ -117,11 +118,13 @@ def pack_command(joint: str, stamp_ns: int, tick: int, current: float | None, se
     return _codec(_CMD_CODECS, MotorCommand, joint).pack(stamp_ns, (seq, tick, mode, value))
 
 
+# The ControllerState fields after `seq`, read in one call (a getattr loop costs ~5 us a tick).
+_STATE_VALUES = attrgetter(*FixedCodec(ControllerState, "").fields[1:])
+
+
 def pack_state(joint: str, stamp_ns: int, data: ControllerStateData, seq: int) -> bytes:
     """`state_msg(...)` with `seq`, packed."""
     codec = _codec(_STATE_CODECS, ControllerState, joint)
     values: list[Any] = [seq]
-    for name in codec.fields[1:]:
-        value = getattr(data, name)
-        values.append(float(value) if isinstance(value, float) else value)
+    values += [float(v) if isinstance(v, float) else v for v in _STATE_VALUES(data)]
     return codec.pack(stamp_ns, values)

@@ -109,7 +109,8 @@ class Blender:
 
     def retarget(self, target: ImpedanceSet, time: float) -> None:
         """Blend from what is in force at `time` to `target`; no-op when unchanged."""
-        if target == self._target:
+        # identity first: the per-tick case, without comparing four fields
+        if target is self._target or target == self._target:
             return
         self._start = self.value(time)
         self._target = target

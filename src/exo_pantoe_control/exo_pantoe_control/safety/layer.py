@@ -43,6 +43,15 @@ _LIMIT_ROM = int(Status.LIMIT_ROM)
 _COMMAND_REJECTED = int(Status.COMMAND_REJECTED)
 _DISABLED_BY_CONFIG = int(Status.DISABLED_BY_CONFIG)
 _LATCHED = int(LATCHED_FAULTS)
+# Status(bits) by value: the enum call costs ~0.3 us; a few distinct values ever occur.
+_STATUS_CACHE: dict[int, Status] = {}
+
+
+def _status(bits: int) -> Status:
+    status = _STATUS_CACHE.get(bits)
+    if status is None:
+        status = _STATUS_CACHE[bits] = Status(bits)
+    return status
 
 
 @dataclass(frozen=True)
@@ -289,14 +298,11 @@ class SafetyLayer:
 
         status = self.status_bits(joint) | transient
 
-        def out(command: JointCommand, extra: int = 0) -> SafetyOutcome:
-            return SafetyOutcome(command, Status(status | extra), current_limit)
-
         if not (status & _ENABLED) or transient & _COMMAND_REJECTED:
-            return out(OPEN_CIRCUIT)
+            return SafetyOutcome(OPEN_CIRCUIT, _status(status), current_limit)
         held = js.held
         if held is None or held.mode == MODE_DISABLED:
-            return out(OPEN_CIRCUIT)
+            return SafetyOutcome(OPEN_CIRCUIT, _status(status), current_limit)
 
         current = held.current
         extra = 0
@@ -310,7 +316,7 @@ class SafetyLayer:
             current = 0.0
             js.rom_cuts += 1
             extra |= _LIMIT_ROM
-        return out(JointCommand(current=current), extra)
+        return SafetyOutcome(JointCommand(current=current), _status(status | extra), current_limit)
 
 
 def _plausible(request: CommandRequest, lim: JointSafetyLimits, t: float) -> bool:
