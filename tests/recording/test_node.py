@@ -157,3 +157,48 @@ def test_sigkill_then_repair(tmp_path: Path, ros) -> None:
     # Every complete chunk kept: a contiguous prefix, short by at most one 4 KiB chunk.
     assert list(sea["seq"]) == list(range(sea.size))
     assert sea.size >= N - 4096 // 100
+
+
+def test_matched_publishers_service(tmp_path: Path, ros) -> None:
+    """What a launcher waits on before the first message: publishers matched per topic."""
+    import json
+
+    from std_srvs.srv import Trigger
+
+    from exo_pantoe_control.common.qos import STATE_QOS
+    from exo_pantoe_control.common.topics import RECORDER_MATCHED_SERVICE
+    from exo_pantoe_control.orchestration.lifecycle_client import LifecycleClient
+    from exo_pantoe_msgs.msg import GaitPhase
+
+    node, executor = ros
+    proc = _start(tmp_path, 1024 * 1024)
+    try:
+        client = LifecycleClient(node, lambda t: executor.spin_once(timeout_sec=t))
+        client.wait_ready("recorder", 15.0, lambda: proc.poll() is None)
+        srv = node.create_client(Trigger, RECORDER_MATCHED_SERVICE)
+        assert srv.wait_for_service(timeout_sec=10.0)
+
+        def matched() -> dict[str, int]:
+            future = srv.call_async(Trigger.Request())
+            executor.spin_until_future_complete(future, timeout_sec=5.0)
+            assert future.done()
+            return dict(json.loads(future.result().message))
+
+        assert matched() == {}  # unconfigured: nothing subscribed
+        client.transition("recorder", "configure")
+        client.transition("recorder", "activate")
+        first = node.create_publisher(GaitPhase, "/exo/gait_phase", STATE_QOS)
+        other = node.create_publisher(GaitPhase, "/unrecorded", STATE_QOS)
+        deadline = time.monotonic() + 10.0
+        while matched().get("/exo/gait_phase") != 1:
+            assert time.monotonic() < deadline, matched()
+            time.sleep(0.1)
+        second = node.create_publisher(GaitPhase, "/exo/gait_phase", STATE_QOS)
+        while matched().get("/exo/gait_phase") != 2:
+            assert time.monotonic() < deadline, matched()
+            time.sleep(0.1)
+        assert "/unrecorded" not in matched()
+        del first, other, second
+    finally:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.communicate(timeout=10)

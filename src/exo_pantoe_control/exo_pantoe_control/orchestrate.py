@@ -58,6 +58,24 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def warn_loss(bag: Path) -> None:
+    """The recorder's loss.yaml (seq gaps, and messages published before it matched): a run
+    should lose nothing, so any loss is said where the user looks."""
+    import yaml
+
+    path = bag / "loss.yaml"
+    if not path.is_file():
+        return  # no report: a recorder that crashed is reported as the run's failure
+    report = yaml.safe_load(path.read_text()) or {}
+    lost, before = int(report.get("lost_total", 0)), int(report.get("lost_before_first_total", 0))
+    if lost or before:
+        print(
+            f"exo-pantoe-run: warning: the bag lost {lost} messages in gaps and {before} "
+            f"published before the recorder matched them (per topic: {path})",
+            file=sys.stderr,
+        )
+
+
 def _priority(text: str) -> int:
     try:
         value = int(text)
@@ -106,6 +124,7 @@ def run_one(args: argparse.Namespace, name: str) -> tuple[int, Path | None]:
             startup_timeout=args.startup_timeout,
         )
     print(f"bag: {bag}")
+    warn_loss(bag)
     if result.failure:
         print(f"exo-pantoe-run: FAILED: {result.failure}", file=sys.stderr)
         return EXIT_FAILED, bag

@@ -32,6 +32,8 @@ CONTROLLER_OF_JOINT: dict[str, str] = {"ankle": ANKLE_CONTROLLER, "toe": TOE_CON
 RESET_FAULT_SERVICE = f"/{HARDWARE_NODE}/reset_fault"
 CALIBRATE_SERVICE = f"/{HARDWARE_NODE}/calibrate"
 ESTOP_SERVICE = f"/{HARDWARE_NODE}/estop"
+# std_srvs/Trigger; message: JSON {topic: publishers matched by the recorder's subscription}
+RECORDER_MATCHED_SERVICE = f"/{RECORDER}/matched_publishers"
 
 
 def change_state_service(node: str) -> str:

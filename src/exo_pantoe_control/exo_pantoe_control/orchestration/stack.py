@@ -8,6 +8,7 @@ detector, the recorder last so that it finalises the bag with everything in it.
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from collections.abc import Callable, Mapping
@@ -20,8 +21,10 @@ import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
 
 from ..common import sched, topics
+from ..recording.params import SPECS, topic_prefixes, wanted
 from .errors import OrchestrationError
 from .lifecycle_client import LifecycleClient
 from .processes import NodeProcess, executable
@@ -115,6 +118,22 @@ def run_environment(domain_id: int) -> dict[str, str]:
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
     env["PYTHONUNBUFFERED"] = "1"
     return env
+
+
+def recorded_publishers(scenario: Scenario, recorder_fixed: Mapping[str, Any]) -> dict[str, int]:
+    """Publishers the recorder must have matched, per stack topic it records, before tick 0."""
+    nodes = set(scenario.nodes)
+    counts = {t: 1 for t in (*topics.SEA_STATE.values(), topics.FOOT_SENSORS)}
+    counts[topics.GROUND_TRUTH] = counts[topics.JOINT_STATES] = 1
+    if topics.GAIT_PHASE_DETECTOR in nodes:
+        counts[topics.GAIT_PHASE] = 1
+    for joint in topics.JOINTS:
+        if topics.CONTROLLER_OF_JOINT[joint] in nodes:
+            counts[topics.MOTOR_COMMAND[joint]] = counts[topics.CONTROLLER_STATE[joint]] = 1
+    given = node_parameters(scenario, topics.RECORDER, recorder_fixed).get("topics")
+    names = given if given is not None else next(s.default for s in SPECS if s.name == "topics")
+    prefixes = topic_prefixes(names)
+    return {t: n for t, n in counts.items() if wanted(t, prefixes)}
 
 
 def expected_subscribers(scenario: Scenario, detector_pairs_toe: bool) -> dict[str, int]:
@@ -230,6 +249,8 @@ class Stack:
             if name in self.procs and name != topics.HARDWARE_NODE:
                 client.transition(name, "activate")
         self._wait_subscribers()
+        if topics.RECORDER in self.procs:
+            self._wait_recorder_matched()
         client.transition(topics.HARDWARE_NODE, "activate")
 
     def _wait_subscribers(self) -> None:
@@ -269,6 +290,43 @@ class Stack:
         end = time.monotonic() + 1.0
         while time.monotonic() < end:
             self.spin_once(0.05)
+
+    def _wait_recorder_matched(self) -> None:
+        """Until the recorder's subscriptions have matched every publisher of the stack's
+        topics: a message sent before that would be missing from the bag (VOLATILE QoS). The
+        nodes' graph entries (what `_wait_subscribers` sees) appear before their endpoints
+        match, and a recorder at normal priority beside SCHED_FIFO nodes matches late."""
+        want = recorded_publishers(self.scenario, self.fixed.get(topics.RECORDER, {}))
+        client = self._node.create_client(Trigger, topics.RECORDER_MATCHED_SERVICE)
+        deadline = time.monotonic() + self.startup_timeout
+        short: dict[str, tuple[int, int]] = {}
+        try:
+            while True:
+                if client.service_is_ready():
+                    future = client.call_async(Trigger.Request())
+                    while not future.done() and time.monotonic() < deadline:
+                        self.spin_once(0.02)
+                    if future.done() and future.exception() is None:
+                        have = json.loads(future.result().message)
+                        short = {
+                            t: (int(have.get(t, 0)), n)
+                            for t, n in want.items()
+                            if int(have.get(t, 0)) < n
+                        }
+                        if not short:
+                            return
+                dead = self.dead_node()
+                if dead:
+                    raise OrchestrationError(f"{dead[0]}: {dead[1]}")
+                if time.monotonic() > deadline:
+                    detail = ", ".join(f"{t} has {h}/{n}" for t, (h, n) in short.items())
+                    raise OrchestrationError(
+                        f"{topics.RECORDER}: publishers not matched in time: "
+                        f"{detail or 'no answer from ' + topics.RECORDER_MATCHED_SERVICE}"
+                    )
+                self.spin_once(0.05)
+        finally:
+            self._node.destroy_client(client)
 
     # --- run -------------------------------------------------------------------------------
     def run_strides(

@@ -5,6 +5,9 @@ activate: subscribe (raw, RECORDER_QOS) to every matching topic now and as they 
 subscriptions live on a helper node, `recorder_tap`, that no executor spins: the pipeline's
 writer thread takes their messages in batches (10 topics at 1 kHz would swamp rclpy's
 executor with one wake-up and one callback per message).
+`/recorder/matched_publishers` (std_srvs/Trigger) answers, as JSON in `message`, how many
+publishers each recording subscription has matched, so a launcher can wait until nothing
+published at start-up can be missed (graph discovery alone runs ahead of endpoint matching).
 deactivate: unsubscribe and flush. cleanup / shutdown / SIGINT / SIGTERM: finalise the bag
 (summary, metadata.yaml with true counts, loss.yaml) and log the loss per topic.
 """
@@ -12,6 +15,7 @@ deactivate: unsubscribe and flush. cleanup / shutdown / SIGINT / SIGTERM: finali
 from __future__ import annotations
 
 import importlib
+import json
 import time
 from typing import Any
 
@@ -19,13 +23,14 @@ from rclpy.exceptions import InvalidHandle
 from rclpy.lifecycle import Node, State, TransitionCallbackReturn
 from rclpy.node import Node as PlainNode
 from rclpy.qos import DurabilityPolicy, QoSProfile
+from std_srvs.srv import Trigger
 
 from exo_pantoe_control.common import node_main
 from exo_pantoe_control.common import params as cparams
 from exo_pantoe_control.common.errors import ParameterError
 from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS
 from exo_pantoe_control.common.qos import RECORDER_QOS
-from exo_pantoe_control.common.topics import RECORDER
+from exo_pantoe_control.common.topics import RECORDER, RECORDER_MATCHED_SERVICE
 
 from .errors import BagError
 from .params import SPECS, RecorderParams, wanted
@@ -51,6 +56,7 @@ class RecorderNode(Node):
         self._timer: Any = None
         self._tap: PlainNode | None = None
         self._take_errors = 0
+        self.create_service(Trigger, RECORDER_MATCHED_SERVICE, self._srv_matched)
 
     # -- lifecycle ------------------------------------------------------------------------
     def on_configure(self, state: State) -> TransitionCallbackReturn:
@@ -129,6 +135,12 @@ class RecorderNode(Node):
             self._subs[topic] = sub
             self._pipeline.add_source(topic, self._taker(sub, cls))
             self.get_logger().info(f"recording {topic} [{types[0]}]")
+
+    def _srv_matched(self, request: Any, response: Any) -> Any:
+        counts = {topic: sub.get_publisher_count() for topic, sub in self._subs.items()}
+        response.success = self._pipeline is not None
+        response.message = json.dumps(counts, sort_keys=True)
+        return response
 
     def _taker(self, sub: Any, cls: Any) -> Any:
         def take() -> tuple[bytes, int] | None:

@@ -81,7 +81,7 @@ class RecorderParams:
         )
         if "/" in name or name in (".", ".."):
             raise ParameterError(f"bag_name: {name!r} must be a plain directory name")
-        prefixes = tuple(str(t).rstrip("/") or "/" for t in values["topics"])
+        prefixes = topic_prefixes(values["topics"])
         bad = [t for t in prefixes if not t.startswith("/")]
         if bad:
             raise ParameterError(f"topics: {bad[0]!r} is not an absolute topic name")
@@ -108,6 +108,11 @@ def parse_provenance(text: str) -> dict[str, Any]:
     if not isinstance(doc, dict):
         raise ParameterError(f"provenance: expected a mapping, got {type(doc).__name__}")
     return {str(k): v for k, v in doc.items()}
+
+
+def topic_prefixes(names: Sequence[str]) -> tuple[str, ...]:
+    """The `topics` parameter as the prefixes `wanted` matches against."""
+    return tuple(str(t).rstrip("/") or "/" for t in names)
 
 
 def wanted(topic: str, prefixes: Sequence[str]) -> bool:

@@ -1,0 +1,64 @@
+"""What the orchestrator waits for before the HAL's tick 0, and what it says of a lossy bag."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from exo_pantoe_control import orchestrate
+from exo_pantoe_control.common import topics
+from exo_pantoe_control.orchestration import scenario as scen
+from exo_pantoe_control.orchestration.stack import expected_subscribers, recorded_publishers
+
+
+def test_recorder_must_match_every_publisher_of_the_active_toe_stack() -> None:
+    want = recorded_publishers(scen.load("active_toe"), {})
+    assert want == {
+        topics.SEA_STATE["ankle"]: 1,
+        topics.SEA_STATE["toe"]: 1,
+        topics.FOOT_SENSORS: 1,
+        topics.GROUND_TRUTH: 1,
+        topics.JOINT_STATES: 1,
+        topics.GAIT_PHASE: 1,
+        topics.MOTOR_COMMAND["ankle"]: 1,
+        topics.CONTROLLER_STATE["ankle"]: 1,
+        topics.MOTOR_COMMAND["toe"]: 1,
+        topics.CONTROLLER_STATE["toe"]: 1,
+    }
+
+
+def test_only_running_nodes_and_recorded_topics_count() -> None:
+    rigid = recorded_publishers(scen.load("rigid_plate"), {})
+    assert topics.MOTOR_COMMAND["toe"] not in rigid and topics.MOTOR_COMMAND["ankle"] in rigid
+    only_exo = recorded_publishers(scen.load("active_toe"), {"topics": ["/exo/ankle"]})
+    assert set(only_exo) == {
+        topics.SEA_STATE["ankle"],
+        topics.MOTOR_COMMAND["ankle"],
+        topics.CONTROLLER_STATE["ankle"],
+    }
+
+
+def test_hal_topics_wait_for_their_readers() -> None:
+    want = expected_subscribers(scen.load("active_toe"), detector_pairs_toe=False)
+    assert want[topics.SEA_STATE["ankle"]] == 3  # recorder, detector, ankle controller
+    assert want[topics.SEA_STATE["toe"]] == 2  # recorder, toe controller
+    assert want[topics.GAIT_PHASE] == 3  # recorder, both controllers
+
+
+@pytest.mark.parametrize(
+    ("report", "said"),
+    [
+        ({"lost_total": 0, "lost_before_first_total": 0}, ""),
+        ({"lost_total": 3, "lost_before_first_total": 0}, "lost 3 messages in gaps and 0"),
+        ({"lost_total": 0, "lost_before_first_total": 1492}, "and 1492 published before"),
+    ],
+)
+def test_loss_is_said(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], report: dict[str, int], said: str
+) -> None:
+    (tmp_path / "loss.yaml").write_text(yaml.safe_dump(report))
+    orchestrate.warn_loss(tmp_path)
+    err = capsys.readouterr().err
+    assert (said in err) if said else err == ""
