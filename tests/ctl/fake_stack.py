@@ -40,6 +40,9 @@ class FakeNode(LifecycleNode):
         self.triggers: list[str] = []
         self.refuse_reset = False
         self.calibrate_delay = 0.0  # [s] a slow calibration, to exercise --timeout
+        self.matched: dict[str, int] | None = None  # recorder: answer of matched_publishers
+        if name == topics.RECORDER:
+            self.create_service(Trigger, topics.RECORDER_MATCHED_SERVICE, self._matched)
         if name == topics.HARDWARE_NODE:
             for service in ("reset_fault", "calibrate", "estop"):
                 self.create_service(Trigger, f"~/{service}", self._trigger(service))
@@ -59,6 +62,13 @@ class FakeNode(LifecycleNode):
             return resp
 
         return callback
+
+    def _matched(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
+        import json
+
+        resp.success = True
+        resp.message = json.dumps(self.matched or {})
+        return resp
 
     def _on_estop(self, msg: Bool) -> None:
         self.estops.append(bool(msg.data))

@@ -91,3 +91,20 @@ def test_up_skips_stack_nodes_not_running(ctl: Ctl, capsys: pytest.CaptureFixtur
         out = capsys.readouterr().out
         assert "/hardware_node: not seen within 1 s, skipped" in out
         assert "gait_phase_detector:activate" in stack.journal
+
+
+@pytest.mark.parametrize("matched", [0, 1])
+def test_up_waits_for_the_recorder_to_match_publishers(
+    ctl: Ctl, capsys: pytest.CaptureFixture[str], matched: int
+) -> None:
+    """The HAL is activated once the recorder has matched every publisher the graph shows (the
+    fake publisher of /exo/gait_phase is one), or with a warning naming the topic."""
+    with fake_stack("hardware_node", "recorder", publisher=True) as stack:
+        stack.nodes["recorder"].matched = {"/exo/gait_phase": matched}
+        assert ctl("--timeout", "2", "up") == 0
+        err = capsys.readouterr().err
+        if matched:
+            assert "warning" not in err
+        else:
+            assert "/recorder has not matched every publisher (/exo/gait_phase 0/1)" in err
+        assert stack.journal[-1] == "hardware_node:activate"

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 
 from lifecycle_msgs.srv import ChangeState, GetAvailableTransitions, GetState
 from rclpy.node import NodeNameNonExistentError
+from std_srvs.srv import Trigger
 
 from exo_pantoe_control.common import topics
 
@@ -162,6 +164,8 @@ def cmd_up(s: Session, args: argparse.Namespace) -> int:
             _bring(s, name, "active", up=True)
     if hal in names:
         _report_hal_subscribers(s, hal)
+        if fqn(topics.RECORDER) in names:
+            _wait_recorder_matched(s)
         _bring(s, hal, "active", up=True)  # last: it publishes tick 0 on activation
     return 0
 
@@ -173,6 +177,27 @@ def cmd_down(s: Session, args: argparse.Namespace) -> int:
     for name in names:
         _bring(s, name, "unconfigured", up=False)
     return 0
+
+
+def _wait_recorder_matched(s: Session) -> None:
+    """Until the recorder has matched every publisher the graph shows for the topics it records
+    (a message sent before that is not in the bag); says which are short if time runs out."""
+    if not s.has_service(topics.RECORDER, topics.RECORDER_MATCHED_SERVICE):
+        return  # an older or foreign recorder: nothing to ask
+
+    def short() -> dict[str, tuple[int, int]]:
+        answer = s.call(Trigger, topics.RECORDER_MATCHED_SERVICE, Trigger.Request())
+        matched = json.loads(answer.message)
+        graph = {t: s.node.count_publishers(t) for t in matched}
+        return {t: (n, graph[t]) for t, n in matched.items() if n < graph[t]}
+
+    if not s.wait_for(lambda: not short()):
+        detail = ", ".join(f"{t} {n}/{g}" for t, (n, g) in short().items())
+        print(
+            f"warning: {fqn(topics.RECORDER)} has not matched every publisher ({detail}): "
+            "their first messages may be missing from the bag",
+            file=sys.stderr,
+        )
 
 
 def _report_hal_subscribers(s: Session, hal: str) -> None:
