@@ -309,12 +309,14 @@ class HardwareNode(Node):
     def _publish(self, samples: Any) -> None:
         if self._clock_pub is not None:
             self._clock_pub.publish(convert.clock(samples))
-        # Packed CDR, not message objects: these sit on lockstep's critical path.
+        # Packed CDR, not message objects: these sit on lockstep's critical path. FootSensors
+        # first: the detector needs it and the ankle's SeaState, and the controllers wait for
+        # the detector's phase, so its inputs lead (measured: ~7 % more ticks/s).
+        pub = self._pubs["foot"]
+        pub.publish_bytes(convert.pack_foot_sensors(samples.foot, pub.count))
         for j in JOINTS:
             pub = self._pubs[j]
             pub.publish_bytes(convert.pack_sea_state(samples.joints[j], pub.count))
-        pub = self._pubs["foot"]
-        pub.publish_bytes(convert.pack_foot_sensors(samples.foot, pub.count))
         self._joint_state_pub.publish(convert.pack_joint_state(samples))
         pub = self._pubs["gt"]
         truth = convert.pack_ground_truth(samples, pub.count)

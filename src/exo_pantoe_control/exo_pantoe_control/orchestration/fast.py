@@ -141,11 +141,11 @@ def _latched_fault(core: Any) -> str:
 def _tick(comp: Any, samples: Any, out: dict[str, _Topic]) -> dict[str, HalCommand]:
     log_ns = samples.stamp_ns
     # The HAL's messages, packed exactly as the HAL node publishes them.
+    topic = out[topics.FOOT_SENSORS]
+    topic.write_bytes(convert.pack_foot_sensors(samples.foot, topic.count), log_ns)
     for j in ("ankle", "toe"):
         topic = out[topics.SEA_STATE[j]]
         topic.write_bytes(convert.pack_sea_state(samples.joints[j], topic.count), log_ns)
-    topic = out[topics.FOOT_SENSORS]
-    topic.write_bytes(convert.pack_foot_sensors(samples.foot, topic.count), log_ns)
     out[topics.JOINT_STATES].write_bytes(convert.pack_joint_state(samples), log_ns)
     topic = out[topics.GROUND_TRUTH]
     truth = convert.pack_ground_truth(samples, topic.count)
