@@ -138,3 +138,45 @@ def test_sim_depends_on_control_never_the_reverse() -> None:
 
 def test_python_is_311() -> None:
     assert sys.version_info[:2] == (3, 11)
+
+
+def _numeric_spec(exe: str) -> tuple[str, float]:
+    """A parameter of the node with a declared float range, and a value above it."""
+    from exo_pantoe_control.gait_phase.node import ALL_SPECS as DETECTOR
+    from exo_pantoe_control.impedance.params import specs as controller
+    from exo_pantoe_control.recording.params import SPECS as RECORDER
+
+    specs = {
+        "gait_phase_detector": DETECTOR,
+        "ankle_controller": controller("ankle"),
+        "toe_controller": controller("toe"),
+        "recorder": RECORDER,
+    }[exe]
+    for s in specs:
+        if isinstance(s.default, float) and s.min is not None and s.max is not None:
+            return s.name, float(s.max) + 1.0
+    raise AssertionError(f"{exe}: no float parameter with a range")
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize(
+    # The HAL starts and refuses such a value at configure instead (tests/hardware).
+    "exe",
+    [e for e in NODES["exo_pantoe_control"] if e != "hardware_node"],
+)
+def test_out_of_range_parameter_is_one_line_and_status_2(exe: str) -> None:
+    """A params-file / command-line value outside a declared range: the node refuses to start
+    with one line naming the parameter and its range, no traceback."""
+    name, bad = _numeric_spec(exe)
+    proc = subprocess.run(
+        [str(_lib("exo_pantoe_control", exe)), "--ros-args", "-p", f"{name}:={bad!r}"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+        check=False,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, proc.stderr
+    assert f"{exe}: parameter refused:" in lines[0] and name in lines[0] and "Max" in lines[0]

@@ -231,3 +231,22 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
         f"current {worst.motor_current:.3f} A at tick {worst.tick} after the trip at tick "
         f"{tripped[0]} (last answer {last_answered})"
     )
+
+
+def test_node_refused_at_start_up_fails_the_run_naming_it(tmp_path: Path) -> None:
+    """A parameter out of its range in a scenario: the node refuses to start, the run exits 1
+    naming the node and the parameter, claims no bag, and leaves no process behind."""
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(
+        "name: bad_ctrl\n"
+        "nodes: [hardware_node, gait_phase_detector, ankle_controller, recorder]\n"
+        "expected_commands: [ankle]\n"
+        "parameters: {ankle_controller: {assistance: 5.0}}\n"
+    )
+    proc = _run(tmp_path, "--scenario", str(scenario), "--strides", "2", "--no-analysis")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "ankle_controller: exited during start-up with status 2" in proc.stderr
+    assert "assistance" in proc.stderr and "Max: 1.5" in proc.stderr
+    assert "bag: none written" in proc.stdout
+    assert "Traceback" not in proc.stderr
+    assert _leftover_nodes(str(tmp_path)) == []

@@ -123,11 +123,17 @@ def run_one(args: argparse.Namespace, name: str) -> tuple[int, Path | None]:
             domain_id=args.domain_id or default_domain_id(),
             startup_timeout=args.startup_timeout,
         )
-    print(f"bag: {bag}")
-    warn_loss(bag)
+    if bag.exists():
+        print(f"bag: {bag}")
+        warn_loss(bag)
+    else:
+        print("bag: none written (the run ended before the recorder was configured)")
     if result.failure:
         print(f"exo-pantoe-run: FAILED: {result.failure}", file=sys.stderr)
-        return EXIT_FAILED, bag
+        from .orchestration.run import run_dir_of
+
+        print(f"node logs: {run_dir_of(bag) / 'logs'}", file=sys.stderr)
+        return EXIT_FAILED, bag if bag.exists() else None
     rtf = result.sim_time / result.wall_time if result.wall_time > 0 else float("nan")
     print(
         f"walked {result.strides} strides, {result.sim_time:.2f} s simulated in "

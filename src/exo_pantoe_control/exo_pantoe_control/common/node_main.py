@@ -5,8 +5,10 @@ inside the signal handler, so a node's `finalize()` (the HAL opening its motor c
 recorder finalising its bag and logging its loss report) would then run on a dead context. Ours
 only set a flag; the loop below spins in short slices, sees it within 0.1 s, finalises with the
 context still valid, and exits 0. An external `rclpy.shutdown()` ends the loop the same way.
-Any other exception propagates: a crashing node must exit non-zero with its traceback, so the
-orchestrator can name it.
+A parameter refused while the node is being built (a params-file value outside the range its
+descriptor declares) ends the process with one line naming the parameter and its range, and
+exit status 2, not a traceback. Any other exception propagates: a crashing node must exit
+non-zero with its traceback, so the orchestrator can name it.
 """
 
 from __future__ import annotations
@@ -19,11 +21,13 @@ from collections.abc import Callable
 from types import FrameType
 
 import rclpy
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 SPIN_SLICE = 0.1  # s: how long a stop request may wait for the loop to notice it
+EXIT_PARAMETER = 2  # a parameter was refused before the node existed
 
 
 def default_executor() -> Executor:
@@ -55,7 +59,12 @@ def run(
     node: Node | None = None
     executor: Executor | None = None
     try:
-        node = node_factory()
+        try:
+            node = node_factory()
+        except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
+            print(f"{os.path.basename(sys.argv[0])}: parameter refused: {exc}", file=sys.stderr)
+            rclpy.try_shutdown()
+            sys.exit(EXIT_PARAMETER)
         executor = executor_factory()
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():

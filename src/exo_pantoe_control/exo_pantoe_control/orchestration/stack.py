@@ -242,7 +242,15 @@ class Stack:
     def bring_up(self) -> None:
         client = LifecycleClient(self._node, self.spin_once)
         for name, proc in self.procs.items():
-            client.wait_ready(name, self.startup_timeout, proc.alive)
+            try:
+                client.wait_ready(name, self.startup_timeout, proc.alive)
+            except OrchestrationError as exc:
+                if proc.alive():
+                    raise
+                last = proc.tail(1).strip() or "(no output)"
+                raise OrchestrationError(
+                    f"{name}: exited during start-up with status {proc.returncode()}: {last}"
+                ) from exc
         for name in self.procs:
             client.transition(name, "configure", timeout=self.startup_timeout)
         for name in ACTIVATION_ORDER:
@@ -252,6 +260,17 @@ class Stack:
         if topics.RECORDER in self.procs:
             self._wait_recorder_matched()
         client.transition(topics.HARDWARE_NODE, "activate")
+
+    def _wait_until(self, settled: Callable[[], bool], why_not: Callable[[], str]) -> None:
+        """Spin until `settled()`; a dead node or the start-up timeout ends it with an error."""
+        deadline = time.monotonic() + self.startup_timeout
+        while not settled():
+            dead = self.dead_node()
+            if dead:
+                raise OrchestrationError(f"{dead[0]}: {dead[1]}")
+            if time.monotonic() > deadline:
+                raise OrchestrationError(why_not())
+            self.spin_once(0.05)
 
     def _wait_subscribers(self) -> None:
         det = node_parameters(
@@ -263,29 +282,25 @@ class Stack:
         # ... and the HAL's command subscriptions must see every controller that answers
         # (a tick-0 answer sent before that match would be lost, and lockstep would fault).
         pubs = {topics.MOTOR_COMMAND[j]: 1 for j in self.scenario.expected_commands}
-        deadline = time.monotonic() + self.startup_timeout
-        while True:
-            short = {
-                t: (self._node.count_subscribers(t), n)
-                for t, n in want.items()
-                if self._node.count_subscribers(t) < n
-            }
-            short.update(
-                {
-                    f"{t} (publishers)": (self._node.count_publishers(t), n)
-                    for t, n in pubs.items()
-                    if self._node.count_publishers(t) < n
-                }
-            )
-            if not short:
-                break
-            dead = self.dead_node()
-            if dead:
-                raise OrchestrationError(f"{dead[0]}: {dead[1]}")
-            if time.monotonic() > deadline:
-                detail = ", ".join(f"{t} has {have}/{n}" for t, (have, n) in short.items())
-                raise OrchestrationError(f"subscribers not matched in time: {detail}")
-            self.spin_once(0.05)
+        short: dict[str, tuple[int, int]] = {}
+
+        def settled() -> bool:
+            short.clear()
+            for t, n in want.items():
+                if (have := self._node.count_subscribers(t)) < n:
+                    short[t] = (have, n)
+            for t, n in pubs.items():
+                if (have := self._node.count_publishers(t)) < n:
+                    short[f"{t} (publishers)"] = (have, n)
+            return not short
+
+        self._wait_until(
+            settled,
+            lambda: (
+                "subscribers not matched in time: "
+                + ", ".join(f"{t} has {have}/{n}" for t, (have, n) in short.items())
+            ),
+        )
         # Graph discovery runs slightly ahead of endpoint matching inside the HAL's participant.
         end = time.monotonic() + 1.0
         while time.monotonic() < end:
@@ -298,33 +313,35 @@ class Stack:
         match, and a recorder at normal priority beside SCHED_FIFO nodes matches late."""
         want = recorded_publishers(self.scenario, self.fixed.get(topics.RECORDER, {}))
         client = self._node.create_client(Trigger, topics.RECORDER_MATCHED_SERVICE)
-        deadline = time.monotonic() + self.startup_timeout
         short: dict[str, tuple[int, int]] = {}
+        last_error = [f"no answer from {topics.RECORDER_MATCHED_SERVICE}"]
+
+        def settled() -> bool:
+            if not client.service_is_ready():
+                return False
+            future = client.call_async(Trigger.Request())
+            end = time.monotonic() + 1.0
+            while not future.done() and time.monotonic() < end:
+                self.spin_once(0.02)
+            if not future.done():
+                client.remove_pending_request(future)
+                return False
+            if future.exception() is not None:
+                last_error[0] = f"{topics.RECORDER_MATCHED_SERVICE} failed: {future.exception()}"
+                return False
+            have = json.loads(future.result().message)
+            short.clear()
+            short.update(
+                {t: (int(have.get(t, 0)), n) for t, n in want.items() if int(have.get(t, 0)) < n}
+            )
+            return not short
+
+        def why_not() -> str:
+            detail = ", ".join(f"{t} has {h}/{n}" for t, (h, n) in short.items())
+            return f"{topics.RECORDER}: publishers not matched in time: {detail or last_error[0]}"
+
         try:
-            while True:
-                if client.service_is_ready():
-                    future = client.call_async(Trigger.Request())
-                    while not future.done() and time.monotonic() < deadline:
-                        self.spin_once(0.02)
-                    if future.done() and future.exception() is None:
-                        have = json.loads(future.result().message)
-                        short = {
-                            t: (int(have.get(t, 0)), n)
-                            for t, n in want.items()
-                            if int(have.get(t, 0)) < n
-                        }
-                        if not short:
-                            return
-                dead = self.dead_node()
-                if dead:
-                    raise OrchestrationError(f"{dead[0]}: {dead[1]}")
-                if time.monotonic() > deadline:
-                    detail = ", ".join(f"{t} has {h}/{n}" for t, (h, n) in short.items())
-                    raise OrchestrationError(
-                        f"{topics.RECORDER}: publishers not matched in time: "
-                        f"{detail or 'no answer from ' + topics.RECORDER_MATCHED_SERVICE}"
-                    )
-                self.spin_once(0.05)
+            self._wait_until(settled, why_not)
         finally:
             self._node.destroy_client(client)
 
