@@ -250,3 +250,44 @@ def test_node_refused_at_start_up_fails_the_run_naming_it(tmp_path: Path) -> Non
     assert "bag: none written" in proc.stdout
     assert "Traceback" not in proc.stderr
     assert _leftover_nodes(str(tmp_path)) == []
+
+
+def test_node_hung_at_start_up_fails_the_run_naming_it(tmp_path: Path) -> None:
+    """A node that never offers its lifecycle services (SIGSTOPped as soon as it exists): the
+    run exits 1 naming it as hung, and no process is left (a stopped one needs SIGKILL)."""
+    import time
+
+    proc = subprocess.Popen(
+        [
+            "exo-pantoe-run",
+            "--out",
+            str(tmp_path),
+            "--strides",
+            "1",
+            "--no-analysis",
+            "--startup-timeout",
+            "4",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    stopped = None
+    deadline = time.monotonic() + 20
+    while stopped is None and time.monotonic() < deadline and proc.poll() is None:
+        for line in _leftover_nodes(str(tmp_path)):
+            if "lib/exo_pantoe_control/toe_controller " in line:
+                stopped = int(line.split()[0])
+                os.kill(stopped, signal.SIGSTOP)
+                break
+        time.sleep(0.005)
+    out, err = proc.communicate(timeout=120)
+    assert stopped is not None, "never saw toe_controller start"
+    assert proc.returncode == 1, out + err
+    # Stopped before its services came up (the usual case), or, if it was quicker than this
+    # poll, while being configured: a hang at start-up either way, and named.
+    assert (
+        "toe_controller: hung at start-up (no lifecycle services after 4 s)" in err
+        or "toe_controller: no answer to configure within 4 s" in err
+    ), err
+    assert _leftover_nodes(str(tmp_path)) == []
