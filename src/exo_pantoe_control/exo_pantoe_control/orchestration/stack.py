@@ -85,14 +85,15 @@ def walked_strides(true_stride: int) -> int:
 
 
 def parse_hal_diagnostics(msg: DiagnosticArray, status: HalStatus) -> None:
+    joint_faults: list[str] = []
+    loop_fault = ""
     for st in msg.status:
         if not st.name.startswith(topics.HARDWARE_NODE):
             continue
         values = {kv.key: kv.value for kv in st.values}
         status.seen = True
-        status.level = (
-            int.from_bytes(st.level, "little") if isinstance(st.level, bytes) else int(st.level)
-        )
+        level = int.from_bytes(st.level, "little") if isinstance(st.level, bytes) else int(st.level)
+        status.level = level
         if "tick" in values:
             status.tick = int(values["tick"])
         if "sim_time" in values:
@@ -101,9 +102,22 @@ def parse_hal_diagnostics(msg: DiagnosticArray, status: HalStatus) -> None:
             status.stride = int(values["stride"])
         fault = values.get("fault", "")
         if fault and fault not in ("none", "0", ""):
-            status.fault = fault
-        elif status.level >= _level(DiagnosticStatus.ERROR):
-            status.fault = st.message or "HAL reported an error"
+            loop_fault = fault
+        elif level >= _level(DiagnosticStatus.ERROR):
+            # A joint's status says which fault and why ("hardware_node: ankle": reason_<FAULT>).
+            joint = st.name.removeprefix(f"{topics.HARDWARE_NODE}: ")
+            why = [
+                f"{k.removeprefix('reason_')} ({v})"
+                for k, v in values.items()
+                if k.startswith("reason_")
+            ]
+            joint_faults.append(
+                f"{joint}: {'; '.join(why) or st.message or 'HAL reported an error'}"
+            )
+    if joint_faults:
+        status.fault = " | ".join(joint_faults)
+    elif loop_fault:
+        status.fault = loop_fault
 
 
 def _level(level: bytes | int) -> int:
