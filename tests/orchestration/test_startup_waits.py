@@ -62,3 +62,19 @@ def test_loss_is_said(
     orchestrate.warn_loss(tmp_path)
     err = capsys.readouterr().err
     assert (said in err) if said else err == ""
+
+
+@pytest.mark.parametrize(
+    ("value", "said"),
+    [
+        ("200", "--priority: 200 is outside the allowed range [0, 99]"),
+        ("x", "'x' is not an integer"),
+    ],
+)
+def test_priority_flag_is_checked(
+    capsys: pytest.CaptureFixture[str], value: str, said: str
+) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        orchestrate.main(["--priority", value])
+    assert exit_.value.code == 2
+    assert said in capsys.readouterr().err
