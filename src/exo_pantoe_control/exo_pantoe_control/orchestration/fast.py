@@ -34,6 +34,8 @@ from .run import fixed_parameters, run_dir_of
 from .scenario import Scenario, node_parameters
 from .stack import StackResult, git_commit, walked_strides
 
+# Redrawing the bar costs ~5 us; every 50 ms of simulated time is smooth enough to read.
+PROGRESS_TICKS = 50
 MODE_DISABLED = MotorCommand.MODE_DISABLED
 MODE_CURRENT = MotorCommand.MODE_CURRENT
 
@@ -104,7 +106,8 @@ def run_fast(scenario: Scenario, bag: Path) -> StackResult:
             if truth is None:
                 raise OrchestrationError("fast mode needs a simulated backend (no ground truth)")
             stride = walked_strides(truth.stride)
-            bar.update(min(stride, scenario.strides), samples.time, time.monotonic() - start)
+            if samples.tick % PROGRESS_TICKS == 0:
+                bar.update(min(stride, scenario.strides), samples.time, time.monotonic() - start)
             # A tenth of a stride past the last heel strike, so the detector has reported it.
             if stride >= scenario.strides and truth.cycle_percent >= 10.0:
                 break
@@ -117,6 +120,7 @@ def run_fast(scenario: Scenario, bag: Path) -> StackResult:
     except OrchestrationError as exc:
         failure = str(exc)
     finally:
+        bar.update(min(stride, scenario.strides), core.time_of(core.tick), time.monotonic() - start)
         bar.close()
         core.deactivate()
         core.close()
