@@ -78,3 +78,26 @@ def test_priority_flag_is_checked(
         orchestrate.main(["--priority", value])
     assert exit_.value.code == 2
     assert said in capsys.readouterr().err
+
+
+def test_priority_not_permitted_warns_and_runs_normally(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from exo_pantoe_control.common import sched
+    from exo_pantoe_control.orchestration import run
+
+    monkeypatch.setattr(sched, "fifo_permitted", lambda priority=1: False)
+    assert run.applied_priority(10) == 0
+    assert "priority 10: SCHED_FIFO is not permitted here" in capsys.readouterr().err
+    assert run.applied_priority(0) == 0 and capsys.readouterr().err == ""
+    assert run.scheduling(0, ("hardware_node",)) == {
+        "policy": "SCHED_OTHER",
+        "priority": 0,
+        "nodes": [],
+    }
+    rigid = scen.load("rigid_plate").nodes
+    assert run.scheduling(10, rigid)["nodes"] == [
+        "hardware_node",
+        "gait_phase_detector",
+        "ankle_controller",
+    ]

@@ -3,8 +3,8 @@
 Why: on a 2-core machine a tick's chain (HAL -> detector -> controllers -> HAL) crosses five
 processes, and every message also wakes the recorder. With everyone at normal priority the
 wake-ups of readers that are off the critical path preempt the ones on it; measured here,
-lockstep ran at 0.72x real time that way and at 1.07x with the HAL, the detector and the
-controllers at SCHED_FIFO 10 (the recorder left at normal priority, so it fills the gaps).
+lockstep ran at 0.66-0.74x real time that way and at 1.0-1.2x with the HAL, the detector and
+the controllers at SCHED_FIFO 10 (the recorder left at normal priority, so it fills the gaps).
 Lockstep's results do not depend on it (it is deterministic), realtime's punctuality does.
 
 A priority given to a process's main thread right after exec is inherited by every thread it

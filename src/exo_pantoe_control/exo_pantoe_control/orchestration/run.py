@@ -56,12 +56,12 @@ def applied_priority(requested: int) -> int:
     return 0
 
 
-def scheduling(priority: int) -> dict[str, Any]:
-    """What the provenance says of the nodes' scheduling."""
+def scheduling(priority: int, nodes: tuple[str, ...]) -> dict[str, Any]:
+    """What the provenance says of the nodes' scheduling (`nodes`: the scenario's)."""
     return {
         "policy": "SCHED_FIFO" if priority else "SCHED_OTHER",
         "priority": priority,
-        "nodes": list(FIFO_NODES) if priority else [],
+        "nodes": [n for n in FIFO_NODES if n in nodes] if priority else [],
     }
 
 
@@ -77,7 +77,7 @@ def run_stack(
     }
     priority = applied_priority(scenario.priority)
     fixed[topics.RECORDER]["provenance"] = provenance(
-        scenario, all_params, git_commit(), scheduling=scheduling(priority)
+        scenario, all_params, git_commit(), scheduling=scheduling(priority, scenario.nodes)
     )
     stack = Stack(
         scenario, bag, domain_id, fixed, startup_timeout=startup_timeout, priority=priority
