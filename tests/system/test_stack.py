@@ -291,3 +291,25 @@ def test_node_hung_at_start_up_fails_the_run_naming_it(tmp_path: Path) -> None:
         or "toe_controller: no answer to configure within 4 s" in err
     ), err
     assert _leftover_nodes(str(tmp_path)) == []
+
+
+def test_compare_runs_the_three_foot_cases(tmp_path: Path) -> None:
+    """`--compare` (fast, to keep it short): three bags, one table with a column each, the toe
+    motor's energy only where it works, the model's caveat said, and the comparison PNG."""
+    proc = _run(tmp_path, "--fast", "--compare", "--strides", "2")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    out = proc.stdout
+    names = ("rigid_plate", "passive_toe", "active_toe")
+    header = [ln for ln in out.splitlines() if all(n in ln for n in names)]
+    assert len(header) == 1, out  # one table, a column per case, in the paper's order
+    assert [header[0].index(n) for n in names] == sorted(header[0].index(n) for n in names)
+    toe = out.split("-- toe", 1)[1].splitlines()
+    battery = next(ln for ln in toe if ln.startswith("battery energy [J]"))
+    rigid, passive, active = (
+        float(cell.split("±")[0]) for cell in battery[28:].split("  ") if "±" in cell
+    )
+    assert rigid == 0.0 and passive == 0.0 and active > 0.5
+    assert "note: the simulated wearer drives each joint" in out
+    pngs = list(tmp_path.glob("compare_*.png"))
+    assert len(pngs) == 1 and pngs[0].stat().st_size > 1000
+    assert len([p for p in tmp_path.iterdir() if p.is_dir() and not p.name.startswith(".")]) == 3

@@ -24,6 +24,15 @@ EXIT_FAILED = 1
 EXIT_USAGE = 2
 
 
+# Said where the comparison is read: identical ankle columns are the model, not a fault.
+COMPARE_NOTE = (
+    "note: the simulated wearer drives each joint along its own normative trajectory, so the "
+    "foot case changes the toe's energy but not the ankle's (the paper's Fig. 11a, rigid plate "
+    "costing the ankle more, needs foot-ground coupling the model lacks; README, Known "
+    "limitations)"
+)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="exo-pantoe-run",
@@ -179,6 +188,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     code = analyse(bags, plot)
     print(f"plot: {plot}")
+    if args.compare:
+        print(COMPARE_NOTE)
     return EXIT_OK if code == 0 else EXIT_FAILED
 
 
