@@ -80,20 +80,20 @@ def run_fast(scenario: Scenario, bag: Path) -> StackResult:
         "parameters": {n: p for n, p in params.items() if n != topics.RECORDER},
     }
     rec = params.get(topics.RECORDER, {})
+    types = dict(TYPES)
+    for joint in comp.controllers:
+        types[topics.MOTOR_COMMAND[joint]] = "exo_pantoe_msgs/msg/MotorCommand"
+        types[topics.CONTROLLER_STATE[joint]] = "exo_pantoe_msgs/msg/ControllerState"
+    # All topics at construction: metadata.yaml (with the whole provenance) is written once,
+    # not once per topic added later (~10 ms each).
     writer = BagWriter(
         bag,
+        types,
         metadata=provenance,
         compression=str(rec.get("compression", "zstd")),
         chunk_size=int(rec.get("chunk_size", 1024 * 1024)),
     )
-    out = {t: _Topic(writer, t, ty) for t, ty in TYPES.items()}
-    for joint in comp.controllers:
-        out[topics.MOTOR_COMMAND[joint]] = _Topic(
-            writer, topics.MOTOR_COMMAND[joint], "exo_pantoe_msgs/msg/MotorCommand"
-        )
-        out[topics.CONTROLLER_STATE[joint]] = _Topic(
-            writer, topics.CONTROLLER_STATE[joint], "exo_pantoe_msgs/msg/ControllerState"
-        )
+    out = {t: _Topic(writer, t, ty) for t, ty in types.items()}
     bar = ProgressBar(scenario.strides, f"{scenario.name} (fast)")
     start = time.monotonic()
     stride = 0
