@@ -1,12 +1,14 @@
 """Pack the HAL's fixed-layout messages straight into CDR bytes (no message objects).
 
 Building a SeaState through its rclpy class and serialising it costs ~70 us in Python; one
-`struct.pack` costs ~3 us. The HAL publishes six messages per tick on lockstep's critical path
+`struct.pack` costs ~3 us. The HAL publishes five messages per tick on lockstep's critical path
 (every other node waits for them), and fast mode writes the same bytes to its bag, so both pack
 here. The layout is derived from the message class's own field list with the XCDR1 alignment
 rules (little-endian, alignment relative to the end of the 4-byte encapsulation header), and the
 bytes are those DDS delivers: padding zero, length a multiple of 4. `tests/hardware/test_wire.py`
-checks them against rclpy's serialiser for random values.
+checks them, for random values, against rclpy's serialiser re-serialised by rosbags (an
+independent implementation that zeroes padding), and `tests/platform/test_msgs.py` against
+what DDS delivers.
 
 Supported: a std_msgs/Header, then primitive fields, then at most one string as the last field
 (SeaState, FootSensors, SimGroundTruth, MotorCommand, ControllerState, GaitPhase); anything else
