@@ -13,7 +13,7 @@ from std_srvs.srv import Trigger
 
 from exo_pantoe_control.common import topics
 
-from .errors import NodeNotFoundError, RefusedError
+from .errors import NodeNotFoundError, RefusedError, ServiceTimeoutError
 from .parser import STARTUP_ORDER, startup_order
 from .session import Session, fqn
 
@@ -53,7 +53,16 @@ def set_state(s: Session, node: str, transition: str) -> str:
         )
     req = ChangeState.Request()
     req.transition.id = ids[transition]
-    resp = s.call(ChangeState, f"{name}/change_state", req)
+    try:
+        resp = s.call(ChangeState, f"{name}/change_state", req)
+    except ServiceTimeoutError:
+        # Fast DDS drops an answer sent before the server matched this client's response
+        # reader; the node's state tells whether the transition itself happened.
+        after = get_state(s, name)
+        if after != GOAL[transition]:
+            raise
+        print(f"{name}: {transition} ok ({before} -> {after}; its answer was lost)")
+        return after
     after = get_state(s, name)
     if not resp.success:
         raise RefusedError(

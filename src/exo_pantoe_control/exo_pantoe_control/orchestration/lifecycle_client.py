@@ -20,6 +20,22 @@ TRANSITIONS: dict[str, int] = {
     "cleanup": Transition.TRANSITION_CLEANUP,
     "shutdown": Transition.TRANSITION_UNCONFIGURED_SHUTDOWN,
 }
+# Where each transition ends when it succeeds, and the states it can be asked from.
+GOAL = {
+    "configure": "inactive",
+    "activate": "active",
+    "deactivate": "inactive",
+    "cleanup": "unconfigured",
+    "shutdown": "finalized",
+}
+START = {
+    "configure": ("unconfigured",),
+    "activate": ("inactive",),
+    "deactivate": ("active",),
+    "cleanup": ("inactive",),
+    "shutdown": ("unconfigured", "inactive", "active"),
+}
+ANSWER_GRACE = 2.0  # s without an answer before the node's state is asked
 STATE_NAMES: dict[int, str] = {
     State.PRIMARY_STATE_UNKNOWN: "unknown",
     State.PRIMARY_STATE_UNCONFIGURED: "unconfigured",
@@ -63,6 +79,7 @@ class LifecycleClient:
         deadline = time.monotonic() + timeout
         while not future.done():
             if time.monotonic() > deadline:
+                client.remove_pending_request(future)
                 raise OrchestrationError(f"{name}: no answer to {what} within {timeout:.0f} s")
             self._spin_once(0.02)
         if future.exception() is not None:
@@ -76,10 +93,49 @@ class LifecycleClient:
         return STATE_NAMES.get(state_id, label)
 
     def transition(self, name: str, transition: str, timeout: float = 10.0) -> None:
+        """Ask for `transition` and wait for its answer, surviving a lost one.
+
+        A service that has just matched can drop an answer: Fast DDS refuses to send a response
+        before the server has matched the client's response reader ("failed to send response
+        (timeout)" in the node's log), which `service_is_ready()` does not cover. So when no
+        answer comes within ANSWER_GRACE, the node's state is asked: at the transition's goal,
+        it happened; still where it started, the request is sent again; otherwise (mid-way)
+        the wait goes on. Every request stays pending, and the first answer counts."""
         change, _ = self._clients(name)
         request = ChangeState.Request()
         request.transition.id = TRANSITIONS[transition]
-        result = self._call(change, request, name, transition, timeout)
-        if not result.success:
+        goal, start = GOAL[transition], START[transition]
+        deadline = time.monotonic() + timeout
+        pending = [change.call_async(request)]
+        try:
+            while True:
+                grace = time.monotonic() + ANSWER_GRACE
+                while time.monotonic() < min(grace, deadline):
+                    done = [f for f in pending if f.done()]
+                    if done:
+                        self._answered(name, transition, done[0], timeout)
+                        return
+                    self._spin_once(0.02)
+                if time.monotonic() >= deadline:
+                    raise OrchestrationError(
+                        f"{name}: no answer to {transition} within {timeout:.0f} s"
+                    )
+                try:
+                    state = self.get_state(name, ANSWER_GRACE)
+                except OrchestrationError:
+                    continue  # that answer can be lost too; the deadline still bounds it all
+                if state == goal:
+                    return
+                if state in start:
+                    pending.append(change.call_async(request))
+        finally:
+            for f in pending:
+                if not f.done():
+                    change.remove_pending_request(f)
+
+    def _answered(self, name: str, transition: str, future: Any, timeout: float) -> None:
+        if future.exception() is not None:
+            raise OrchestrationError(f"{name}: {transition} failed: {future.exception()}")
+        if not future.result().success:
             state = self.get_state(name, timeout)
             raise OrchestrationError(f"{name}: {transition} refused (node is {state}); see its log")
