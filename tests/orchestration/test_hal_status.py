@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-from exo_pantoe_control.orchestration.stack import HalStatus, parse_hal_diagnostics
+from exo_pantoe_control.orchestration.hal_status import HalStatus, parse_hal_diagnostics
 
 
 def _status(name: str, level: bytes, message: str, **values: str) -> DiagnosticStatus:

@@ -10,7 +10,10 @@ import yaml
 from exo_pantoe_control import orchestrate
 from exo_pantoe_control.common import topics
 from exo_pantoe_control.orchestration import scenario as scen
-from exo_pantoe_control.orchestration.stack import expected_subscribers, recorded_publishers
+from exo_pantoe_control.orchestration.expectations import (
+    expected_subscribers,
+    recorded_publishers,
+)
 
 
 def test_recorder_must_match_every_publisher_of_the_active_toe_stack() -> None:

@@ -29,10 +29,11 @@ from ..impedance.convert import pack_command, pack_state
 from ..recording.writer import BagWriter
 from .compose import compose
 from .errors import OrchestrationError
+from .hal_status import walked_strides
 from .progress import ProgressBar
 from .run import fixed_parameters, run_dir_of
 from .scenario import Scenario, node_parameters
-from .stack import StackResult, git_commit, walked_strides
+from .stack import StackResult, git_commit
 
 # Redrawing the bar costs ~5 us; every 50 ms of simulated time is smooth enough to read.
 PROGRESS_TICKS = 50

@@ -10,9 +10,10 @@ from typing import Any
 from ..common import sched, topics
 from .compose import sim_calibration
 from .errors import OrchestrationError
+from .hal_status import walked_strides
 from .progress import ProgressBar
 from .scenario import Scenario, node_parameters
-from .stack import FIFO_NODES, Stack, StackResult, git_commit, provenance, walked_strides
+from .stack import FIFO_NODES, Stack, StackResult, git_commit, provenance
 
 FAILURE_GRACE = 0.5  # s of wall clock between a detected failure and the orderly stop
 

@@ -1,9 +1,10 @@
 """Run the five-node stack as separate processes over DDS (lockstep or realtime).
 
 Start-up order (DESIGN.md): configure every node; activate the recorder, the detector and the
-controllers; wait until each HAL topic has its subscribers; activate the HAL last (it publishes
-tick 0 on activation). Shutdown: SIGINT to the HAL first (no more ticks), then controllers and
-detector, the recorder last so that it finalises the bag with everything in it.
+controllers; wait until each HAL topic has its subscribers and the recorder has matched every
+publisher (`expectations.py`); activate the HAL last (it publishes tick 0 on activation).
+Shutdown: SIGINT to the HAL first (no more ticks), then controllers and detector, the recorder
+last so that it finalises the bag with everything in it.
 """
 
 from __future__ import annotations
@@ -18,14 +19,15 @@ from typing import Any
 
 import rclpy
 import yaml
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 from ..common import sched, topics
-from ..recording.params import SPECS, topic_prefixes, wanted
 from .errors import OrchestrationError
+from .expectations import expected_subscribers, recorded_publishers
+from .hal_status import HalStatus, parse_hal_diagnostics, walked_strides
 from .lifecycle_client import LifecycleClient
 from .processes import NodeProcess, executable
 from .scenario import Scenario, node_parameters, params_file_text
@@ -56,18 +58,6 @@ STOP_ORDER = (
 
 
 @dataclass
-class HalStatus:
-    """What the HAL's /diagnostics tells the orchestrator (key names: docs/hardware.md)."""
-
-    tick: int = 0
-    sim_time: float = 0.0
-    stride: int = 0
-    level: int = 0
-    fault: str = ""
-    seen: bool = False
-
-
-@dataclass
 class StackResult:
     bag: Path
     strides: int
@@ -77,54 +67,6 @@ class StackResult:
     stops: dict[str, str] = field(default_factory=dict)
 
 
-def walked_strides(true_stride: int) -> int:
-    """Strides walked after the first one. The first stride is the detector's acquisition
-    stride: it recognises a heel strike only after it has seen a swing, so a run of N strides
-    walks N + 1 and the bag holds N complete detected strides (heel strike to heel strike)."""
-    return max(0, true_stride - 1)
-
-
-def parse_hal_diagnostics(msg: DiagnosticArray, status: HalStatus) -> None:
-    joint_faults: list[str] = []
-    loop_fault = ""
-    for st in msg.status:
-        if not st.name.startswith(topics.HARDWARE_NODE):
-            continue
-        values = {kv.key: kv.value for kv in st.values}
-        status.seen = True
-        level = int.from_bytes(st.level, "little") if isinstance(st.level, bytes) else int(st.level)
-        status.level = level
-        if "tick" in values:
-            status.tick = int(values["tick"])
-        if "sim_time" in values:
-            status.sim_time = float(values["sim_time"])
-        if "stride" in values:
-            status.stride = int(values["stride"])
-        fault = values.get("fault", "")
-        if fault and fault not in ("none", "0", ""):
-            loop_fault = fault
-        elif level >= _level(DiagnosticStatus.ERROR):
-            # A joint's status says which fault and why ("hardware_node: ankle": reason_<FAULT>).
-            joint = st.name.removeprefix(f"{topics.HARDWARE_NODE}: ")
-            why = [
-                f"{k.removeprefix('reason_')} ({v})"
-                for k, v in values.items()
-                if k.startswith("reason_")
-            ]
-            joint_faults.append(
-                f"{joint}: {'; '.join(why) or st.message or 'HAL reported an error'}"
-            )
-    if joint_faults:
-        status.fault = " | ".join(joint_faults)
-    elif loop_fault:
-        status.fault = loop_fault
-
-
-def _level(level: bytes | int) -> int:
-    # diagnostic_msgs levels are `byte` fields: bytes in rclpy
-    return int.from_bytes(level, "little") if isinstance(level, bytes) else int(level)
-
-
 def run_environment(domain_id: int) -> dict[str, str]:
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(domain_id)
@@ -132,40 +74,6 @@ def run_environment(domain_id: int) -> dict[str, str]:
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
     env["PYTHONUNBUFFERED"] = "1"
     return env
-
-
-def recorded_publishers(scenario: Scenario, recorder_fixed: Mapping[str, Any]) -> dict[str, int]:
-    """Publishers the recorder must have matched, per stack topic it records, before tick 0."""
-    nodes = set(scenario.nodes)
-    counts = {t: 1 for t in (*topics.SEA_STATE.values(), topics.FOOT_SENSORS)}
-    counts[topics.GROUND_TRUTH] = counts[topics.JOINT_STATES] = 1
-    if topics.GAIT_PHASE_DETECTOR in nodes:
-        counts[topics.GAIT_PHASE] = 1
-    for joint in topics.JOINTS:
-        if topics.CONTROLLER_OF_JOINT[joint] in nodes:
-            counts[topics.MOTOR_COMMAND[joint]] = counts[topics.CONTROLLER_STATE[joint]] = 1
-    given = node_parameters(scenario, topics.RECORDER, recorder_fixed).get("topics")
-    names = given if given is not None else next(s.default for s in SPECS if s.name == "topics")
-    prefixes = topic_prefixes(names)
-    return {t: n for t, n in counts.items() if wanted(t, prefixes)}
-
-
-def expected_subscribers(scenario: Scenario, detector_pairs_toe: bool) -> dict[str, int]:
-    """Subscribers each HAL topic must have before the HAL may publish tick 0."""
-    nodes = set(scenario.nodes)
-    counts: dict[str, int] = {}
-    rec = 1 if topics.RECORDER in nodes else 0
-    det = 1 if topics.GAIT_PHASE_DETECTOR in nodes else 0
-    for joint in topics.JOINTS:
-        ctrl = 1 if topics.CONTROLLER_OF_JOINT[joint] in nodes else 0
-        reads = det if joint == "ankle" or detector_pairs_toe else 0
-        counts[topics.SEA_STATE[joint]] = rec + reads + ctrl
-    counts[topics.FOOT_SENSORS] = rec + det
-    counts[topics.GROUND_TRUTH] = rec
-    if det:
-        ctrls = sum(1 for j in topics.JOINTS if topics.CONTROLLER_OF_JOINT[j] in nodes)
-        counts[topics.GAIT_PHASE] = rec + ctrls
-    return counts
 
 
 class Stack:
