@@ -10,6 +10,16 @@ SUCCESS = TransitionCallbackReturn.SUCCESS
 FAILURE = TransitionCallbackReturn.FAILURE
 ERROR = TransitionCallbackReturn.ERROR
 
+# Where each transition ends when it succeeds (asking for it again there is a no-op), for the
+# tools that drive nodes from outside (orchestrator, exo-pantoe-ctl).
+GOAL_STATE = {
+    "configure": "inactive",
+    "activate": "active",
+    "deactivate": "inactive",
+    "cleanup": "unconfigured",
+    "shutdown": "finalized",
+}
+
 
 class ReleasingNode(Node):
     """A lifecycle node whose cleanup and shutdown both release what its configure created:

@@ -12,19 +12,11 @@ from rclpy.node import NodeNameNonExistentError
 from std_srvs.srv import Trigger
 
 from exo_pantoe_control.common import topics
+from exo_pantoe_control.common.lifecycle import GOAL_STATE
 
 from .errors import NodeNotFoundError, RefusedError, ServiceTimeoutError
 from .parser import STARTUP_ORDER, startup_order
 from .session import Session, fqn
-
-# Where a transition ends when it succeeds: asking for it again there is a no-op.
-GOAL = {
-    "configure": "inactive",
-    "activate": "active",
-    "deactivate": "inactive",
-    "cleanup": "unconfigured",
-    "shutdown": "finalized",
-}
 
 
 def get_state(s: Session, node: str) -> str:
@@ -37,7 +29,7 @@ def set_state(s: Session, node: str, transition: str) -> str:
     """Request `transition`; return the new state, or raise naming the node and transition."""
     name = fqn(node)
     before = get_state(s, name)
-    if before == GOAL[transition]:
+    if before == GOAL_STATE[transition]:
         print(f"{name}: already {before} (nothing to {transition})")
         return before
     avail = s.call(
@@ -59,7 +51,7 @@ def set_state(s: Session, node: str, transition: str) -> str:
         # Fast DDS drops an answer sent before the server matched this client's response
         # reader; the node's state tells whether the transition itself happened.
         after = get_state(s, name)
-        if after != GOAL[transition]:
+        if after != GOAL_STATE[transition]:
             raise
         print(f"{name}: {transition} ok ({before} -> {after}; its answer was lost)")
         return after

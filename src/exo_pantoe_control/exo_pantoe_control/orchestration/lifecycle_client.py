@@ -11,6 +11,7 @@ from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.node import Node
 
 from ..common import topics
+from ..common.lifecycle import GOAL_STATE
 from .errors import OrchestrationError
 
 TRANSITIONS: dict[str, int] = {
@@ -20,14 +21,7 @@ TRANSITIONS: dict[str, int] = {
     "cleanup": Transition.TRANSITION_CLEANUP,
     "shutdown": Transition.TRANSITION_UNCONFIGURED_SHUTDOWN,
 }
-# Where each transition ends when it succeeds, and the states it can be asked from.
-GOAL = {
-    "configure": "inactive",
-    "activate": "active",
-    "deactivate": "inactive",
-    "cleanup": "unconfigured",
-    "shutdown": "finalized",
-}
+# The states each transition can be asked from (where it ends: common.lifecycle.GOAL_STATE).
 START = {
     "configure": ("unconfigured",),
     "activate": ("inactive",),
@@ -104,7 +98,7 @@ class LifecycleClient:
         change, _ = self._clients(name)
         request = ChangeState.Request()
         request.transition.id = TRANSITIONS[transition]
-        goal, start = GOAL[transition], START[transition]
+        goal, start = GOAL_STATE[transition], START[transition]
         deadline = time.monotonic() + timeout
         pending = [change.call_async(request)]
         try:
