@@ -80,7 +80,9 @@ def _realtime(out: Path, rate_hz: float) -> dict[str, float]:
         _, bag = _run(out, "--scenario", str(scenario))
     except RuntimeError as exc:
         # A failed realtime run (typically the watchdog on a loaded machine) is a result too.
-        print(f"realtime {rate_hz:.0f} Hz run failed: {str(exc).strip().splitlines()[-1]}")
+        lines = str(exc).strip().splitlines()
+        why = [ln for ln in lines if "FAILED" in ln] or lines[-1:]
+        print(f"realtime {rate_hz:.0f} Hz run failed: {why[0]}")
         bags = sorted(p for p in out.iterdir() if p.name.startswith(f"active_toe_rt{int(rate_hz)}"))
         if not bags:
             raise
