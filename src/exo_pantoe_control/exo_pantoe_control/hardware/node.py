@@ -21,7 +21,7 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.lifecycle import LifecycleState, Node, TransitionCallbackReturn
+from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.node import Node as PlainNode
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
@@ -31,7 +31,7 @@ from std_srvs.srv import Trigger
 from exo_pantoe_control.common import params as param_specs
 from exo_pantoe_control.common import sched, topics
 from exo_pantoe_control.common.clock import ClockMode
-from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS
+from exo_pantoe_control.common.lifecycle import FAILURE, SUCCESS, ReleasingNode
 from exo_pantoe_control.common.publish import CountingPublisher
 from exo_pantoe_control.common.qos import (
     CLOCK_QOS,
@@ -55,7 +55,7 @@ BackendFactory = Callable[[str], Backend]
 _POLL_S = 0.0002  # realtime: between ticks, look for commands this often [s]
 
 
-class HardwareNode(Node):
+class HardwareNode(ReleasingNode):
     def __init__(self, backend_factory: BackendFactory | None = None, **kwargs: Any) -> None:
         super().__init__(
             topics.HARDWARE_NODE, automatically_declare_parameters_from_overrides=True, **kwargs
@@ -274,26 +274,19 @@ class HardwareNode(Node):
                 self._core.deactivate()
         return SUCCESS
 
-    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._release()
-        return SUCCESS
-
-    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._release()
-        return SUCCESS
-
     def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
         """A transition callback raised: open the circuits and release the backend; the node
         goes back to unconfigured."""
         self.get_logger().error(f"error processing from {state.label}: motors open-circuited")
-        self._release()
+        self._teardown()
         return SUCCESS
 
     def finalize(self) -> None:
         """Called by common.node_main on exit: open circuit, release the backend."""
-        self._release()
+        self._teardown()
 
-    def _release(self) -> None:
+    def _teardown(self) -> None:
+        """cleanup, shutdown, error and exit: open circuit, release the backend and the I/O."""
         self._stop_loop()
         with self._lock:
             core, self._core = self._core, None
