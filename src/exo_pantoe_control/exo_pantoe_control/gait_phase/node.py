@@ -17,6 +17,7 @@ and subscriptions. activate/deactivate gate the processing; cleanup destroys the
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, cast
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -129,23 +130,12 @@ class GaitPhaseDetectorNode(ReleasingNode):
         # Raw: struct-unpacked (hardware/wire.py), a tenth of the cost of message objects on
         # lockstep's critical path.
         self._subs = [
-            self.create_subscription(FootSensors, FOOT_SENSORS, self._on_foot, STATE_QOS, raw=True),
-            self.create_subscription(
-                SeaState,
-                SEA_STATE["ankle"],
-                lambda m: self._on_joint("ankle", cast(bytes, m)),
-                STATE_QOS,
-                raw=True,
-            ),
+            self.create_subscription(FootSensors, FOOT_SENSORS, self._on_foot, STATE_QOS, raw=True)
         ]
-        if values["pair_toe"]:
+        for joint in streams[1:]:
             self._subs.append(
                 self.create_subscription(
-                    SeaState,
-                    SEA_STATE["toe"],
-                    lambda m: self._on_joint("toe", cast(bytes, m)),
-                    STATE_QOS,
-                    raw=True,
+                    SeaState, SEA_STATE[joint], self._joint_callback(joint), STATE_QOS, raw=True
                 )
             )
         self.get_logger().info(
@@ -182,6 +172,12 @@ class GaitPhaseDetectorNode(ReleasingNode):
         if not self._active or self._pairer is None:
             return
         self._run(self._pairer.foot(*foot_from_cdr(data)))
+
+    def _joint_callback(self, joint: str) -> Callable[[Any], None]:
+        def callback(data: Any) -> None:
+            self._on_joint(joint, cast(bytes, data))
+
+        return callback
 
     def _on_joint(self, joint: str, data: bytes) -> None:
         if not self._active or self._pairer is None:
