@@ -51,10 +51,10 @@ TYPES = {
 
 
 class _Topic:
-    """One bag topic, counting `seq` as CountingPublisher does (JointState has none)."""
+    """One bag topic (registered with the writer), counting `seq` as CountingPublisher does
+    (JointState has none)."""
 
-    def __init__(self, writer: BagWriter, topic: str, type_name: str):
-        writer.add_topic(topic, type_name)
+    def __init__(self, writer: BagWriter, topic: str):
         self.writer, self.topic, self.count = writer, topic, 0
 
     def write_bytes(self, data: bytes, log_ns: int) -> None:
@@ -94,7 +94,7 @@ def run_fast(scenario: Scenario, bag: Path) -> StackResult:
         compression=str(rec.get("compression", "zstd")),
         chunk_size=int(rec.get("chunk_size", 1024 * 1024)),
     )
-    out = {t: _Topic(writer, t, ty) for t, ty in types.items()}
+    out = {t: _Topic(writer, t) for t in types}
     bar = ProgressBar(scenario.strides, f"{scenario.name} (fast)")
     start = time.monotonic()
     stride = 0
