@@ -63,8 +63,7 @@ def run(
             node = node_factory()
         except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
             print(f"{os.path.basename(sys.argv[0])}: parameter refused: {exc}", file=sys.stderr)
-            rclpy.try_shutdown()
-            sys.exit(EXIT_PARAMETER)
+            sys.exit(EXIT_PARAMETER)  # the finally below shuts rclpy down
         executor = executor_factory()
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
