@@ -19,7 +19,9 @@ JOINTS = ("ankle", "toe")
 
 def _init(domain: int, priority: int = 0) -> Any:
     if priority:  # before rclpy starts its threads, so that they inherit it
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        from exo_pantoe_control.common.sched import set_fifo
+
+        set_fifo(os.getpid(), priority)
     os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     import rclpy
