@@ -266,8 +266,10 @@ def test_realtime_watchdog_trips_at_the_first_tick_past_the_timeout(
     make: Callable[..., Harness],
 ) -> None:
     """realtime: ticks are deadline slots, so the watchdog can be judged in ticks too. The
-    timeout is long (0.1 s) so that a loaded machine's late answers do not trip it early."""
-    timeout, stop_after = 0.1, 200
+    timeout is long (0.5 s) so that late answers do not trip it before the answers stop: this
+    VM stalls threads for up to ~80 ms (bench/ceiling.py), and once a 0.1 s timeout tripped at
+    tick 216 on answers delayed that long (the probe then caught up to tick 200)."""
+    timeout, stop_after = 0.5, 200
     h = make(clock="realtime", command_timeout=timeout)
     h.probe.answer = echo(0.0, until=stop_after)
     h.configure_and_activate()
