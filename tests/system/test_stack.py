@@ -155,32 +155,23 @@ def test_same_seed_same_samples_and_fast_mode_agrees(tmp_path: Path) -> None:
         assert first[topic][:n] == fast[topic][:n], f"{topic}: fast mode differs from lockstep"
 
 
-def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> None:
-    # Realtime: in lockstep the HAL would (rightly) stop stepping when an answer is missing;
-    # in realtime it keeps ticking, so the bag shows what the watchdog does to the current.
-    # 100 Hz with an 80 ms (8-tick) watchdog: slow enough for the loaded 2-core test machine to
-    # keep up in realtime, so the run is healthy until the controller is killed.
-    scenario = tmp_path / "rt.yaml"
+_KILL_RATE_HZ = 100.0
+_KILL_WATCHDOG_TICKS = 8
+
+
+def _walk_and_kill_the_ankle_controller(out: Path) -> tuple[int, str]:
+    """A realtime run whose ankle controller is SIGKILLed once a stride is walked: the run's
+    exit status and stderr."""
+    scenario = out / "rt.yaml"
     scenario.write_text(
         "name: rt_kill\nclock: realtime\nnodes: [hardware_node, gait_phase_detector, "
         "ankle_controller, recorder]\nexpected_commands: [ankle]\nparameters:\n"
-        "  hardware_node: {rate_hz: 100.0, command_timeout: 0.08}\n"
+        f"  hardware_node: {{rate_hz: {_KILL_RATE_HZ}, "
+        f"command_timeout: {_KILL_WATCHDOG_TICKS / _KILL_RATE_HZ}}}\n"
     )
-    proc = subprocess.Popen(
-        [
-            "exo-pantoe-run",
-            "--out",
-            str(tmp_path),
-            "--scenario",
-            str(scenario),
-            "--strides",
-            "20",
-            "--no-analysis",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    argv = ["exo-pantoe-run", "--out", str(out), "--scenario", str(scenario)]
+    argv += ["--strides", "20", "--no-analysis"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         victim = None
         assert proc.stderr is not None
@@ -190,7 +181,7 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
                 break
         else:
             raise AssertionError(f"run ended before walking a stride: {proc.communicate()}")
-        for line in _leftover_nodes(str(tmp_path)):
+        for line in _leftover_nodes(str(out)):
             if "ankle_controller" in line and "--params-file" in line:
                 victim = int(line.split()[0])
         assert victim is not None, "ankle_controller process not found"
@@ -200,19 +191,42 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode != 0
-    assert "ankle_controller" in err, err
-    assert _leftover_nodes(str(tmp_path)) == [], "node processes left behind"
-    bag = next(p for p in tmp_path.iterdir() if p.is_dir() and p.name.startswith("rt_kill"))
-    states = read_msgs(bag, ["/exo/ankle/sea_state", "/exo/ankle/motor_command"])
-    samples = states["/exo/ankle/sea_state"]
-    commands = states["/exo/ankle/motor_command"]
-    last_answered = commands[-1].answers_tick
-    watchdog, enabled = 2, 1  # SeaState.STATUS_FAULT_WATCHDOG, STATUS_ENABLED
-    tripped = [s.tick for s in samples if s.status & watchdog]
+    return proc.returncode, err
+
+
+def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> None:
+    # Realtime: in lockstep the HAL would (rightly) stop stepping when an answer is missing;
+    # in realtime it keeps ticking, so the bag shows what the watchdog does to the current.
+    # 100 Hz with an 8-tick watchdog: slow enough for the loaded 2-core test machine to keep
+    # up in realtime. Its hypervisor still stalls every process at times for up to ~110 ms;
+    # a stall before the kill trips the watchdog legitimately (the first trip is then before
+    # the controller's last answer), and such a run says nothing of the kill: it is run again.
+    for attempt in range(3):
+        out = tmp_path / f"attempt{attempt}"
+        out.mkdir()
+        returncode, err = _walk_and_kill_the_ankle_controller(out)
+        assert _leftover_nodes(str(out)) == [], "node processes left behind"
+        bag = next(p for p in out.iterdir() if p.is_dir() and p.name.startswith("rt_kill"))
+        states = read_msgs(bag, ["/exo/ankle/sea_state", "/exo/ankle/motor_command"])
+        samples = states["/exo/ankle/sea_state"]
+        last_answered = states["/exo/ankle/motor_command"][-1].answers_tick
+        watchdog, enabled = 2, 1  # SeaState.STATUS_FAULT_WATCHDOG, STATUS_ENABLED
+        tripped = [s.tick for s in samples if s.status & watchdog]
+        if not tripped or tripped[0] > last_answered:
+            break
+    else:
+        raise AssertionError("the watchdog tripped before the kill in all three runs")
+    assert returncode != 0
+    # The cause, whether the orchestrator saw the death or the watchdog's trip first.
+    assert err.startswith("exo-pantoe-run: FAILED: ankle_controller: exited with status -9"), err
     assert tripped, "the watchdog never tripped after the controller died"
-    assert tripped[0] <= last_answered + 10, (
-        f"watchdog tripped at tick {tripped[0]}, last answer for tick {last_answered}"
+    # Within 10 ticks of the last answer (the issue's bound): the ticks the HAL ran, because a
+    # stalled realtime loop skips deadline slots, and a skipped slot runs no code and writes
+    # no current.
+    ran_until_trip = [s.tick for s in samples if last_answered < s.tick <= tripped[0]]
+    assert len(ran_until_trip) <= 10, (
+        f"watchdog tripped at tick {tripped[0]}, {len(ran_until_trip)} ticks run after the "
+        f"last answer (for tick {last_answered})"
     )
     after = [s for s in samples if s.tick > tripped[0]]
     assert after, "the HAL published nothing after the trip"

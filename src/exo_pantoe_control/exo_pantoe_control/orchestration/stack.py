@@ -57,6 +57,11 @@ STOP_ORDER = (
 )
 
 
+# How long a latched fault waits for a node's death to be seen before it is reported alone:
+# the HAL's watchdog trips a few ticks after a controller dies.
+FAULT_CAUSE_GRACE = 1.0
+
+
 @dataclass
 class StackResult:
     bag: Path
@@ -283,7 +288,7 @@ class Stack:
             if dead:
                 return f"{dead[0]}: {dead[1]}"
             if self.status.fault:
-                return f"{topics.HARDWARE_NODE}: latched fault: {self.status.fault}"
+                return self._fault_and_its_cause()
             if walked >= strides:
                 return ""
             if wall > timeout:
@@ -291,6 +296,20 @@ class Stack:
                     f"run timed out after {timeout:.0f} s at tick {self.status.tick} "
                     f"({self.status.stride}/{strides} strides)"
                 )
+
+    def _fault_and_its_cause(self) -> str:
+        """The HAL's latched fault, led by the node whose death caused it when one died: a
+        killed controller's process can be reaped after the watchdog it tripped has already
+        reached the HAL's /diagnostics, and the user needs the cause, not only the effect."""
+        fault = f"{topics.HARDWARE_NODE}: latched fault: {self.status.fault}"
+        end = time.monotonic() + FAULT_CAUSE_GRACE
+        while True:
+            dead = self.dead_node()
+            if dead:
+                return f"{dead[0]}: {dead[1]}\n(then {fault})"
+            if time.monotonic() >= end:
+                return fault
+            self.spin_once(0.05)
 
     def linger(self, seconds: float) -> None:
         end = time.monotonic() + seconds
