@@ -17,10 +17,10 @@ from exo_pantoe_control.common import sched
 from exo_pantoe_control.orchestration import scenario as scen
 
 try:
-    from bench import ceiling, dds_baseline
+    from bench import ceiling, dds_baseline, fast_parts
 except ModuleNotFoundError:  # run as `python bench/orchestrate.py`: the repo root is not on path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from bench import ceiling, dds_baseline
+    from bench import ceiling, dds_baseline, fast_parts
 
 STRIDES = 3
 
@@ -136,6 +136,7 @@ def main() -> dict[str, float]:
             f"fast mode (no DDS):               RTF {fast_rtf:5.2f}x  goal >= 20x: "
             f"{'met' if fast_rtf >= 20 else 'NOT met'}"
         )
+        res.update(fast_parts.main())
         for rate, goal in ((1000.0, 0.99), (500.0, 0.999)):
             rt = _realtime(out, rate)
             timer = dds_baseline.timer_loop(rate, seconds=5.0)
