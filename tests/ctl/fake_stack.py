@@ -13,6 +13,7 @@ from contextlib import contextmanager
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.context import Context
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.lifecycle import Node as LifecycleNode
@@ -22,7 +23,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from exo_pantoe_control.common import params, topics
-from exo_pantoe_control.common.qos import LATCHED_QOS, STATE_QOS
+from exo_pantoe_control.common.qos import DIAGNOSTICS_QOS, LATCHED_QOS, STATE_QOS
 
 GAIN = params.ParamSpec("gain", 1.0, "stiffness gain [-]", min=0.0, max=10.0)
 MODE = params.ParamSpec("clock", "realtime", "clock mode", choices=("realtime", "lockstep"))
@@ -39,7 +40,8 @@ class FakeNode(LifecycleNode):
         self.estops: list[bool] = []
         self.triggers: list[str] = []
         self.refuse_reset = False
-        self.calibrate_delay = 0.0  # [s] a slow calibration, to exercise --timeout
+        self.delays: dict[str, float] = {}  # [s] per Trigger service: answers late (--timeout)
+        self.faults: set[str] = set()  # latched, as the fake HAL's /diagnostics report them
         self.matched: dict[str, int] | None = None  # recorder: answer of matched_publishers
         if name == topics.RECORDER:
             self.create_service(Trigger, topics.RECORDER_MATCHED_SERVICE, self._matched)
@@ -51,14 +53,18 @@ class FakeNode(LifecycleNode):
     def _trigger(self, service: str) -> Any:
         def callback(_req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
             self.triggers.append(service)
-            if service == "calibrate" and self.calibrate_delay > 0:
-                time.sleep(self.calibrate_delay)
+            # The effect first, then the (possibly late) answer, as the HAL does it.
+            if service == "estop":
+                self.faults.add("FAULT_ESTOP")
             if service == "reset_fault" and self.refuse_reset:
                 resp.success = False
                 resp.message = "e-stop still engaged on /exo/estop"
             else:
+                if service == "reset_fault":
+                    self.faults.clear()
                 resp.success = True
                 resp.message = f"{service} done"
+            time.sleep(self.delays.get(service, 0.0))
             return resp
 
         return callback
@@ -127,6 +133,25 @@ class FakeStack:
         self.extra.append(node)
         self.executor.add_node(node)
 
+    def add_hal_diagnostics(self, hz: float = 10.0) -> None:
+        """/diagnostics as the HAL names a joint's latched faults (`reason_<FAULT>` keys at
+        ERROR level; docs/hardware.md), from the fake HAL's `faults`, on a node of its own (so
+        a late-answering service callback does not stop it)."""
+        hal = self.nodes[topics.HARDWARE_NODE]
+        node = rclpy.create_node("fake_hal_diagnostics", context=self.context)
+        pub = node.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, DIAGNOSTICS_QOS)
+
+        def tick() -> None:
+            st = DiagnosticStatus(name=f"{topics.HARDWARE_NODE}: ankle")
+            st.level = DiagnosticStatus.ERROR if hal.faults else DiagnosticStatus.OK
+            st.message = "latched: " + ", ".join(sorted(hal.faults)) if hal.faults else "ok"
+            st.values = [KeyValue(key=f"reason_{f}", value="test") for f in sorted(hal.faults)]
+            pub.publish(DiagnosticArray(status=[st]))
+
+        node.create_timer(1.0 / hz, tick)
+        self.extra.append(node)
+        self.executor.add_node(node)
+
     def add_estop_button(self, pressed: bool) -> None:
         """A node that published `pressed` on /exo/estop once, latched, before anyone listened."""
         node = rclpy.create_node("fake_estop_button", context=self.context)
@@ -137,7 +162,9 @@ class FakeStack:
 
 
 @contextmanager
-def fake_stack(*names: str, publisher: bool = False) -> Iterator[FakeStack]:
+def fake_stack(
+    *names: str, publisher: bool = False, hal_diagnostics: bool = False
+) -> Iterator[FakeStack]:
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     stack = FakeStack(context)
@@ -145,6 +172,8 @@ def fake_stack(*names: str, publisher: bool = False) -> Iterator[FakeStack]:
         stack.add(name)
     if publisher:
         stack.add_publisher()
+    if hal_diagnostics:
+        stack.add_hal_diagnostics()
     thread = threading.Thread(target=_spin, args=(stack,), daemon=True)
     thread.start()
     try:

@@ -98,13 +98,40 @@ def test_hal_trigger_services(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> N
 def test_service_that_does_not_answer_in_time(ctl: Ctl, capsys: pytest.CaptureFixture[str]) -> None:
     with fake_stack("hardware_node") as stack:
         assert ctl("reset-fault") == 0  # discovered, answering
-        stack.nodes["hardware_node"].calibrate_delay = 1.5
+        stack.nodes["hardware_node"].delays["calibrate"] = 1.5
         assert ctl("--timeout", "0.3", "calibrate") == 2
         err = capsys.readouterr().err.strip()
         assert err.startswith(
             "exo-pantoe-ctl: service /hardware_node/calibrate did not answer within 0.3 s"
         )
         assert "raise --timeout" in err
+
+
+def test_lost_estop_and_reset_answers_are_checked_on_diagnostics(
+    ctl: Ctl, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An e-stop or a reset whose answer is lost: the HAL's /diagnostics say whether it took
+    effect (ok), or the call fails saying what they report."""
+    with fake_stack("hardware_node", hal_diagnostics=True) as stack:
+        hal = stack.nodes["hardware_node"]
+        assert ctl("reset-fault") == 0  # discovered, answering
+        capsys.readouterr()
+        hal.delays = {"estop": 1.5, "reset_fault": 1.5}
+        assert ctl("--timeout", "0.5", "estop") == 0
+        out = capsys.readouterr().out
+        assert "/hardware_node/estop: its answer was lost, but the e-stop is latched" in out, out
+        assert "FAULT_ESTOP (test)" in out, out
+        time.sleep(1.5)  # the late callback has returned: the fake HAL serves again
+        assert ctl("--timeout", "0.5", "reset-fault") == 0
+        out = capsys.readouterr().out
+        assert "its answer was lost, but the HAL reports no latched fault" in out, out
+        time.sleep(1.5)
+        hal.faults.add("FAULT_WATCHDOG")
+        hal.refuse_reset = True
+        assert ctl("--timeout", "0.5", "reset-fault") == 2
+        err = capsys.readouterr().err
+        assert "did not answer within 0.5 s; the HAL still reports latched faults" in err, err
+        assert "FAULT_WATCHDOG" in err, err
 
 
 def test_hal_missing_on_another_domain(capsys: pytest.CaptureFixture[str]) -> None:

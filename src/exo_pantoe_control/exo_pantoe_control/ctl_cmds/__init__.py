@@ -7,6 +7,7 @@ Pure parts (no rclpy): `parser`, `values`, `msgyaml`, `rate`, `errors`. The comm
 from .errors import (
     BadValueError,
     CtlError,
+    NoAnswerError,
     NodeNotFoundError,
     RefusedError,
     ServiceTimeoutError,
@@ -16,6 +17,7 @@ from .errors import (
 __all__ = [
     "BadValueError",
     "CtlError",
+    "NoAnswerError",
     "NodeNotFoundError",
     "RefusedError",
     "ServiceTimeoutError",

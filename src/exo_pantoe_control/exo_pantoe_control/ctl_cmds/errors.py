@@ -17,6 +17,10 @@ class ServiceTimeoutError(CtlError):
     """A service did not appear, or did not answer, within the timeout."""
 
 
+class NoAnswerError(ServiceTimeoutError):
+    """The request was sent and no answer came within the timeout: it may have taken effect."""
+
+
 class UnknownTopicError(CtlError):
     """No publisher or subscriber of the topic is in the graph, or its type cannot be imported."""
 

@@ -5,14 +5,16 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.duration import Duration
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from exo_pantoe_control.common import topics
-from exo_pantoe_control.common.qos import LATCHED_QOS
+from exo_pantoe_control.common.qos import DIAGNOSTICS_QOS, LATCHED_QOS
+from exo_pantoe_control.orchestration.hal_status import HalStatus, parse_hal_diagnostics
 
-from .errors import CtlError, RefusedError
+from .errors import CtlError, NoAnswerError, RefusedError, ServiceTimeoutError
 from .session import Session
 
 SERVICES = {
@@ -31,12 +33,65 @@ def trigger(s: Session, service: str) -> str:
     return str(resp.message)
 
 
+def hal_faults_now(s: Session) -> str | None:
+    """The HAL's latched faults as its next /diagnostics names them ('' for none), or None
+    when it publishes none within the session's timeout."""
+    status = HalStatus()
+    sub = s.node.create_subscription(
+        DiagnosticArray,
+        topics.DIAGNOSTICS,
+        lambda m: parse_hal_diagnostics(m, status),
+        DIAGNOSTICS_QOS,
+    )
+
+    def reported() -> bool:
+        s.spin_once(0.05)
+        return status.seen
+
+    try:
+        seen = s.wait_for(reported)
+    finally:
+        s.node.destroy_subscription(sub)
+    return status.fault if seen else None
+
+
+def outcome_of_lost_answer(command: str, service: str, fault: str | None, lost: str) -> str:
+    """An e-stop or a fault reset whose answer was lost: the HAL's faults (`fault`, from its
+    /diagnostics after the call) say whether it took effect. The line to print when it did;
+    else ServiceTimeoutError with what is known. `lost`: the timeout's own message."""
+    if command not in ("estop", "reset-fault"):
+        raise ServiceTimeoutError(lost)  # a calibration leaves no trace in /diagnostics
+    if fault is None:
+        raise ServiceTimeoutError(
+            f"{lost}; hardware_node publishes no {topics.DIAGNOSTICS} either: the outcome is "
+            "unknown"
+        )
+    faults = fault or "none"
+    if command == "estop":
+        if "FAULT_ESTOP" in fault:
+            return f"{service}: its answer was lost, but the e-stop is latched (faults: {faults})"
+        raise ServiceTimeoutError(
+            f"{lost}; the HAL reports no e-stop latched (faults: {faults}): it may not have "
+            f"engaged. Use `exo-pantoe-ctl estop --topic` or the device's own stop"
+        )
+    if not fault:
+        return f"{service}: its answer was lost, but the HAL reports no latched fault"
+    raise ServiceTimeoutError(f"{lost}; the HAL still reports latched faults: {faults}")
+
+
 def cmd_trigger(s: Session, args: argparse.Namespace) -> int:
     if args.command == "estop" and (args.topic or args.release):
         return _estop_topic(s, engaged=not args.release, hold=args.hold)
     service = SERVICES[args.command]
-    message = trigger(s, service)
-    print(f"{service}: ok" + (f": {message}" if message else ""))
+    try:
+        message = trigger(s, service)
+    except NoAnswerError:
+        if args.command == "calibrate":
+            raise  # it leaves no trace in /diagnostics to check
+        lost = f"service {service} did not answer within {s.timeout:g} s"
+        print(outcome_of_lost_answer(args.command, service, hal_faults_now(s), lost))
+    else:
+        print(f"{service}: ok" + (f": {message}" if message else ""))
     if args.command == "estop":
         print("the HAL holds zero current until `exo-pantoe-ctl reset-fault`")
     return 0

@@ -20,7 +20,7 @@ from rclpy.node import NodeNameNonExistentError
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from .errors import NodeNotFoundError, ServiceTimeoutError, UnknownTopicError
+from .errors import NoAnswerError, NodeNotFoundError, ServiceTimeoutError, UnknownTopicError
 
 POLL = 0.05  # graph polling period [s]
 # The graph counts as discovered once unchanged this long [s]. Measured here with the five
@@ -191,7 +191,7 @@ class Session:
         self.executor.spin_until_future_complete(future, timeout_sec=self.timeout)
         if not future.done():
             client.remove_pending_request(future)
-            raise ServiceTimeoutError(
+            raise NoAnswerError(
                 f"service {service} did not answer within {self.timeout:g} s "
                 "(a slow transition or calibration? raise --timeout)"
             )
