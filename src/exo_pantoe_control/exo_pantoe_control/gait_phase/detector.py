@@ -24,7 +24,7 @@ from .params import DetectorParams
 NAN = math.nan
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class DetectorInput:
     """One paired sample (foot sensors + joint angles of the same HAL tick); NaN = absent."""
 
@@ -38,7 +38,7 @@ class DetectorInput:
     toe_angle: float = NAN  # [rad], + = toe dorsiflexion (not used by the events yet)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class DetectedEvent:
     event: Event
     time: float  # attributed time [s]
@@ -47,7 +47,7 @@ class DetectedEvent:
     fallback: str = ""  # non-empty when a fallback rule produced it
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class DetectorOutput:
     time: float
     tick: int

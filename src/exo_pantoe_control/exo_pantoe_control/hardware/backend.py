@@ -37,7 +37,7 @@ class BackendError(RuntimeError):
     """A backend could not be configured, found, or talked to."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class RawJointReading:
     """One joint's raw sensor readings at the instant of `read()`."""
 
@@ -51,7 +51,7 @@ class RawJointReading:
     winding_temperature: float  # estimated winding temperature [K]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class FootReading:
     """Foot-sole sensors; NaN where the device lacks that sensor."""
 
@@ -61,7 +61,7 @@ class FootReading:
     vertical_load: float  # [N]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class GroundTruth:
     """What only a simulator knows (field meanings: exo_pantoe_msgs/SimGroundTruth)."""
 
@@ -84,7 +84,7 @@ class GroundTruth:
     center_of_pressure: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Feedback:
     """Everything `read()` returns."""
 
@@ -96,7 +96,7 @@ class Feedback:
     extra: Mapping[str, float] = field(default_factory=dict)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class JointCommand:
     """Set-point for one joint; `current=None` is open circuit (DISABLED)."""
 

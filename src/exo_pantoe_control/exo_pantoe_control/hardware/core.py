@@ -40,7 +40,7 @@ _FEEDBACK_FROZEN = int(Status.FEEDBACK_FROZEN)
 _NOT_CALIBRATED = int(Status.NOT_CALIBRATED)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class HalCommand:
     """A controller's answer as the HAL sees it (MotorCommand without header/seq)."""
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from exo_pantoe_control.hardware.backend import GroundTruth
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class JointSample:
     """Every field of `exo_pantoe_msgs/SeaState` except header.seq (see the .msg for meanings)."""
 
@@ -35,7 +35,7 @@ class JointSample:
     current_limit: float  # [A]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class FootSample:
     tick: int
     stamp_ns: int
@@ -45,7 +45,7 @@ class FootSample:
     vertical_load: float  # [N]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TickSamples:
     """Everything published for one tick."""
 

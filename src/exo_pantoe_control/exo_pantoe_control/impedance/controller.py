@@ -81,7 +81,7 @@ class SeaSampleLike(Protocol):
     def current_limit(self) -> float: ...
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SeaSample:
     """A plain sample with the SeaState fields the controller uses (tests, offline tools)."""
 
@@ -98,7 +98,7 @@ class SeaSample:
     status: int = int(Status.ENABLED)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class PhaseInfo:
     """The GaitPhase fields the controller uses."""
 
@@ -107,7 +107,7 @@ class PhaseInfo:
     cycle_percent: float = math.nan
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ControllerStateData:
     """The ControllerState message fields (without header/seq), plus the toe mode."""
 

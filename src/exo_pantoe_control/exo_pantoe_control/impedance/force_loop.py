@@ -72,7 +72,7 @@ class ForceLoopGains:
     slack_damping: float = 0.0  # while slack: motor-velocity damping [A s/rad]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ForceLoopTerms:
     force_error: float  # [N]
     p_term: float  # [A]

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from .errors import ImpedanceError
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ImpedanceSet:
     stiffness: float  # k [N m/rad], >= 0
     damping: float  # b [N m s/rad], >= 0

@@ -54,7 +54,7 @@ def _status(bits: int) -> Status:
     return status
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class CommandRequest:
     """A controller's answer, as the HAL received it."""
 
@@ -63,7 +63,7 @@ class CommandRequest:
     answered_time: float  # HAL time of the sample it answers [s]; inf/NaN = unknown tick
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class JointFeedback:
     """What the safety layer looks at, from the newest sample (calibrated, derived)."""
 
@@ -75,7 +75,7 @@ class JointFeedback:
     winding_temperature: float = math.nan  # the backend's estimate [K], NaN if it has none
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SafetyOutcome:
     command: JointCommand  # what the backend is to hold
     status: Status  # latched faults + ENABLED + this tick's limit/reject bits
