@@ -265,7 +265,10 @@ def joint_angle_from_cdr(data: bytes) -> tuple[int, float]:
 
 def pack_phase(out: DetectorOutput, seq: int) -> bytes:
     """`to_msg(out)` with `seq`, packed (byte-identical)."""
-    stamp = _stamp(out.time)
+    # `_stamp`'s arithmetic without its builtin_interfaces Time object (~1.5 us a message).
+    t = out.time
+    sec = math.floor(t)
+    nanosec = min(round((t - sec) * 1e9), 999_999_999)
     values = (
         seq,
         out.tick,
@@ -275,7 +278,7 @@ def pack_phase(out: DetectorOutput, seq: int) -> bytes:
         out.last_event_time,
         out.cycle_percent,
     )
-    return _PHASE_CODEC.pack(stamp.sec * 1_000_000_000 + stamp.nanosec, values, out.reason)
+    return _PHASE_CODEC.pack(int(sec) * 1_000_000_000 + nanosec, values, out.reason)
 
 
 def to_msg(out: DetectorOutput) -> Any:

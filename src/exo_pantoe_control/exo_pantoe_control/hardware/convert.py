@@ -7,6 +7,7 @@ publisher (common.publish.CountingPublisher) unless given."""
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from operator import attrgetter
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -44,6 +45,11 @@ _SEA_FIELDS = (
     "current_limit",
 )
 _GT_FIELDS = tuple(f for f in GroundTruth.__dataclass_fields__)
+# The same fields read in one C call each (a getattr generator costs ~1 us per message). Both
+# lists are long, so attrgetter returns a tuple (with one name it would return the bare value).
+assert len(_SEA_FIELDS) > 1 and len(_GT_FIELDS) > 1
+_SEA_VALUES = attrgetter(*_SEA_FIELDS)
+_GT_VALUES = attrgetter(*_GT_FIELDS)
 
 
 def stamp(stamp_ns: int) -> Time:
@@ -91,8 +97,7 @@ _GT_CODEC = FixedCodec(SimGroundTruth, "")
 
 
 def pack_sea_state(sample: JointSample, seq: int) -> bytes:
-    values = [seq, *(getattr(sample, name) for name in _SEA_FIELDS)]
-    return _SEA_CODECS[sample.joint].pack(sample.stamp_ns, values)
+    return _SEA_CODECS[sample.joint].pack(sample.stamp_ns, (seq, *_SEA_VALUES(sample)))
 
 
 def pack_foot_sensors(sample: FootSample, seq: int) -> bytes:
@@ -113,8 +118,7 @@ def pack_ground_truth(samples: TickSamples, seq: int) -> bytes | None:
     gt = samples.ground_truth
     if gt is None:
         return None
-    values = [seq, samples.tick, *(getattr(gt, name) for name in _GT_FIELDS)]
-    return _GT_CODEC.pack(samples.stamp_ns, values)
+    return _GT_CODEC.pack(samples.stamp_ns, (seq, samples.tick, *_GT_VALUES(gt)))
 
 
 def joint_state(samples: TickSamples) -> JointState:

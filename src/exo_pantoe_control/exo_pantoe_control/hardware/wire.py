@@ -74,15 +74,18 @@ class FixedCodec:
         else:
             tail = (-pos) % 4
             fmt.append("x" * tail)
-        self._head = struct.Struct("<4siII")
         self._frame = frame
         self._body = struct.Struct("".join(fmt))
+        # Header and body in one Struct (the frame_id as a fixed `Ns` field): one pack call and
+        # no concatenation per message, ~0.3 us of the ~10 messages fast mode packs a tick.
+        self._whole = struct.Struct(f"<4siII{len(frame)}s" + "".join(fmt[1:]))
         self.size = pos + tail  # without the trailing string
 
     def pack(self, stamp_ns: int, values: Sequence[Any], text: str = "") -> bytes:
         """`values` in field order (after the header; the trailing string is `text`)."""
-        head = self._head.pack(_ENCAPSULATION, stamp_ns // _NS, stamp_ns % _NS, len(self._frame))
-        out = head + self._frame + self._body.pack(*values)
+        sec, nanosec = divmod(stamp_ns, _NS)
+        frame = self._frame
+        out = self._whole.pack(_ENCAPSULATION, sec, nanosec, len(frame), frame, *values)
         if self.trailing_string:
             raw = text.encode() + b"\x00"
             out += _U32.pack(len(raw)) + raw

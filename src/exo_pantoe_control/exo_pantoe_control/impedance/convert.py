@@ -125,6 +125,6 @@ _STATE_VALUES = attrgetter(*FixedCodec(ControllerState, "").fields[1:])
 def pack_state(joint: str, stamp_ns: int, data: ControllerStateData, seq: int) -> bytes:
     """`state_msg(...)` with `seq`, packed."""
     codec = _codec(_STATE_CODECS, ControllerState, joint)
-    values: list[Any] = [seq]
-    values += [float(v) if isinstance(v, float) else v for v in _STATE_VALUES(data)]
-    return codec.pack(stamp_ns, values)
+    # No float() per value as `state_msg` needs (rclpy refuses float subclasses such as
+    # numpy.float64): struct's 'd' packs a float subclass as its float value, the same bytes.
+    return codec.pack(stamp_ns, (seq, *_STATE_VALUES(data)))

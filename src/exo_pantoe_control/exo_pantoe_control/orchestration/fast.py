@@ -54,13 +54,17 @@ class _Topic:
     """One bag topic (registered with the writer), counting `seq` as CountingPublisher does
     (JointState has none)."""
 
+    __slots__ = ("_write", "count", "topic")
+
     def __init__(self, writer: BagWriter, topic: str):
-        self.writer, self.topic, self.count = writer, topic, 0
+        self.topic, self.count = topic, 0
+        # The topic's own write path: no per-message topic lookup in the writer.
+        self._write = writer.topic_writer(topic).write
 
     def write_bytes(self, data: bytes, log_ns: int) -> None:
         """`data` was packed with `seq = self.count`."""
         self.count += 1
-        self.writer.write(self.topic, data, log_ns)
+        self._write(data, log_ns)
 
 
 def run_fast(scenario: Scenario, bag: Path) -> StackResult:
@@ -143,49 +147,65 @@ def _latched_fault(core: Any) -> str:
     )
 
 
+# The topic names _tick uses, resolved once (not two lookups per message per tick).
+_FOOT = topics.FOOT_SENSORS
+_JOINT_STATES = topics.JOINT_STATES
+_TRUTH = topics.GROUND_TRUTH
+_PHASE = topics.GAIT_PHASE
+_SEA = tuple((j, topics.SEA_STATE[j]) for j in ("ankle", "toe"))
+_COMMAND = dict(topics.MOTOR_COMMAND)
+_STATE = dict(topics.CONTROLLER_STATE)
+
+
 def _tick(comp: Any, samples: Any, out: dict[str, _Topic]) -> dict[str, HalCommand]:
     log_ns = samples.stamp_ns
+    joints = samples.joints
+    foot = samples.foot
     # The HAL's messages, packed exactly as the HAL node publishes them.
-    topic = out[topics.FOOT_SENSORS]
-    topic.write_bytes(convert.pack_foot_sensors(samples.foot, topic.count), log_ns)
-    for j in ("ankle", "toe"):
-        topic = out[topics.SEA_STATE[j]]
-        topic.write_bytes(convert.pack_sea_state(samples.joints[j], topic.count), log_ns)
-    out[topics.JOINT_STATES].write_bytes(convert.pack_joint_state(samples), log_ns)
-    topic = out[topics.GROUND_TRUTH]
+    topic = out[_FOOT]
+    topic.write_bytes(convert.pack_foot_sensors(foot, topic.count), log_ns)
+    for j, name in _SEA:
+        topic = out[name]
+        topic.write_bytes(convert.pack_sea_state(joints[j], topic.count), log_ns)
+    out[_JOINT_STATES].write_bytes(convert.pack_joint_state(samples), log_ns)
+    topic = out[_TRUTH]
     truth = convert.pack_ground_truth(samples, topic.count)
     if truth is not None:
         topic.write_bytes(truth, log_ns)
 
     phase = None
-    if comp.detector is not None:
+    detector = comp.detector
+    if detector is not None:
         # What the detector node takes from the FootSensors / SeaState bytes of one tick: the
         # same float64 and integer values (CDR carries them bit for bit), the same time.
-        foot = samples.foot
+        pairer = comp.pairer
         t = stamp_seconds(foot.stamp_ns)
         forces = (foot.heel_force, foot.forefoot_force, foot.toe_force, foot.vertical_load)
-        paired = comp.pairer.foot(int(foot.tick), t, forces)
-        for j in ("ankle", "toe"):
-            if j in comp.pairer.streams:
-                js = samples.joints[j]
-                paired = comp.pairer.joint(j, int(js.tick), float(js.joint_angle)) or paired
+        paired = pairer.foot(int(foot.tick), t, forces)
+        streams = pairer.streams
+        for j, _ in _SEA:
+            if j in streams:
+                js = joints[j]
+                paired = pairer.joint(j, int(js.tick), float(js.joint_angle)) or paired
         if paired is not None:
-            result = comp.detector.update(paired)
-            topic = out[topics.GAIT_PHASE]
+            result = detector.update(paired)
+            topic = out[_PHASE]
             topic.write_bytes(pack_phase(result, topic.count), log_ns)
             phase = PhaseInfo(result.tick, int(result.phase), result.cycle_percent)
 
     replies: dict[str, HalCommand] = {}
     for joint, ctrl in comp.controllers.items():
-        sample = samples.joints[joint]
+        sample = joints[joint]
         # The controller reads the SeaState fields, which equal the JointSample's.
         current, data = ctrl.update(sample, phase)
-        cmd = out[topics.MOTOR_COMMAND[joint]]
-        cmd.write_bytes(
-            pack_command(joint, sample.stamp_ns, sample.tick, current, cmd.count), log_ns
-        )
-        state = out[topics.CONTROLLER_STATE[joint]]
-        state.write_bytes(pack_state(joint, sample.stamp_ns, data, state.count), log_ns)
-        mode = MODE_DISABLED if current is None else MODE_CURRENT
-        replies[joint] = HalCommand(mode, 0.0 if current is None else float(current), sample.tick)
+        stamp_ns = sample.stamp_ns
+        tick = sample.tick
+        cmd = out[_COMMAND[joint]]
+        cmd.write_bytes(pack_command(joint, stamp_ns, tick, current, cmd.count), log_ns)
+        state = out[_STATE[joint]]
+        state.write_bytes(pack_state(joint, stamp_ns, data, state.count), log_ns)
+        if current is None:
+            replies[joint] = HalCommand(MODE_DISABLED, 0.0, tick)
+        else:
+            replies[joint] = HalCommand(MODE_CURRENT, float(current), tick)
     return replies

@@ -96,6 +96,32 @@ class TopicLoss:
             if self.last_tick is None or tick > self.last_tick:
                 self.last_tick = tick
 
+    def observe(self, cdr: bytes | memoryview) -> None:
+        """`update` with the counters read from one message's CDR bytes (the per-message path:
+        `read_counters` and `update` inlined for the usual case, ~0.3 us less a message)."""
+        if not self.has_seq or len(cdr) < 16:
+            self.received += 1  # update(None, None)
+            return
+        off = 16 + _U32.unpack_from(cdr, 12)[0]  # header_end
+        off += (4 - off) % 8  # align(off, 8)
+        if self.has_tick:
+            seq, tick = _U64X2.unpack_from(cdr, off)
+            # Both counters one above the last (False while they are None): what `update`
+            # does then, without its branches.
+            if seq - 1 == self.last_seq and tick - 1 == self.last_tick:
+                self.received += 1
+                self.last_seq = seq
+                self.last_tick = tick
+                return
+            self.update(seq, tick)
+        else:
+            (seq,) = _U64.unpack_from(cdr, off)
+            if seq - 1 == self.last_seq:
+                self.received += 1
+                self.last_seq = seq
+                return
+            self.update(seq, None)
+
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"received": self.received}
         if self.has_seq:
@@ -123,12 +149,7 @@ class LossCounter:
         self.topics.setdefault(topic, TopicLoss(has_seq, has_tick))
 
     def observe(self, topic: str, cdr: bytes | memoryview) -> None:
-        t = self.topics[topic]
-        if t.has_seq and len(cdr) >= 16:
-            seq, tick = read_counters(cdr, t.has_tick)
-            t.update(seq, tick)
-        else:
-            t.update(None, None)
+        self.topics[topic].observe(cdr)
 
     def total_lost(self) -> int:
         return sum(t.lost for t in self.topics.values())

@@ -21,7 +21,7 @@ from typing import Any
 
 from . import metadata as md
 from .errors import SchemaError, WriterError
-from .loss import LossCounter, write_report
+from .loss import LossCounter, TopicLoss, write_report
 from .mcap_chunks import COMPRESSIONS, ChunkedMcapWriter
 from .schema import message_definition, type_hash
 
@@ -61,6 +61,46 @@ class _UnbufferedFile:
             self._fd = -1
 
 
+class TopicWriter:
+    """One registered topic's write path (`BagWriter.topic_writer`): `BagWriter.write` without
+    the per-message topic lookup, with the channel, its count and its loss counters bound once.
+    Fast mode writes ~10 messages per simulated millisecond through these."""
+
+    __slots__ = ("_add", "_bag", "_channel_id", "_info", "_observe")
+
+    def __init__(
+        self,
+        bag: BagWriter,
+        add_message: Callable[[int, int, int, int, bytes], None],
+        channel_id: int,
+        info: md.TopicInfo,
+        loss: TopicLoss,
+    ) -> None:
+        self._bag = bag
+        self._add = add_message
+        self._channel_id = channel_id
+        self._info = info
+        self._observe = loss.observe
+
+    def write(self, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
+        """Append one serialized (CDR, encapsulation included) message."""
+        # No work here that can wait for the end of a chunk (times and counts are derived
+        # from the message index there).
+        if self._bag.closed:
+            self._bag._check_open()
+        info = self._info
+        seq = info.count
+        self._add(
+            self._channel_id,
+            seq & 0xFFFFFFFF,
+            log_time_ns,
+            log_time_ns if publish_time_ns is None else publish_time_ns,
+            data,
+        )
+        info.count = seq + 1
+        self._observe(data)
+
+
 class BagWriter:
     """Write a rosbag2 bag directory `path` (created; must not exist or be empty).
 
@@ -98,7 +138,7 @@ class BagWriter:
         self._mcap = ChunkedMcapWriter(self._stream, chunk_size, compression)
         self._mcap.start(profile="ros2", library="exo_pantoe_control.recording")
         self._schemas: dict[str, int] = {}
-        self._channels: dict[str, tuple[int, md.TopicInfo]] = {}  # topic: (channel id, info)
+        self._writers: dict[str, TopicWriter] = {}
         self._topics: dict[str, md.TopicInfo] = {}
         self.loss = LossCounter()
         self.closed = False
@@ -135,9 +175,11 @@ class BagWriter:
             schema_id=self._schemas[type_name],
             metadata={"offered_qos_profiles": qos_yaml},
         )
-        self._channels[topic] = (channel_id, info)
         self._topics[topic] = info
         self.loss.add_topic(topic, definition)
+        self._writers[topic] = TopicWriter(
+            self, self._mcap.add_message, channel_id, info, self.loss.topics[topic]
+        )
         if self._started:  # keep the topic list on disk current (a crash then still names it)
             self._write_metadata()
 
@@ -149,27 +191,23 @@ class BagWriter:
         return {t: i.count for t, i in self._topics.items()}
 
     # -- messages -------------------------------------------------------------------------
+    def topic_writer(self, topic: str) -> TopicWriter:
+        """The write path of a registered topic, for a caller that writes it often."""
+        self._check_open()
+        writer = self._writers.get(topic)
+        if writer is None:
+            raise WriterError(f"topic {topic}: not registered (add_topic first)")
+        return writer
+
     def write(
         self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None
     ) -> None:
         """Append one serialized (CDR, encapsulation included) message."""
-        # Called ~10 times per simulated millisecond in fast mode: no work here that can wait
-        # for the end of a chunk (times and counts are derived from the message index there).
-        slot = self._channels.get(topic)
-        if slot is None:
+        writer = self._writers.get(topic)
+        if writer is None:
             self._check_open()
             raise WriterError(f"topic {topic}: not registered (add_topic first)")
-        channel_id, info = slot
-        seq = info.count
-        self._mcap.add_message(
-            channel_id,
-            seq & 0xFFFFFFFF,
-            log_time_ns,
-            log_time_ns if publish_time_ns is None else publish_time_ns,
-            data,
-        )
-        info.count = seq + 1
-        self.loss.observe(topic, data)
+        writer.write(data, log_time_ns, publish_time_ns)
 
     @property
     def start_ns(self) -> int | None:
@@ -191,7 +229,6 @@ class BagWriter:
         if self.closed:
             return self.loss.report()
         self.closed = True
-        self._channels = {}  # so write() refuses with "writer is closed" at no per-message cost
         try:
             self._mcap.finish()
             self._stream.fsync()
