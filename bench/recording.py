@@ -114,8 +114,8 @@ def write_cost(tmp: Path, rounds: int = 5, ticks: int = 2000) -> tuple[float, fl
 
     Both writers write the same message mix into a fresh bag (lz4, 1 MiB chunks, the
     recorder's defaults), rounds interleaved and the best round kept (the machine is shared).
-    The loss counter is stubbed out of both and timed on its own: it is the same code either
-    way, and the write path is what the two differ in."""
+    Both include the loss counter (each topic's write path binds its counters at
+    registration), the same code either way; it is also timed on its own."""
     from rclpy.serialization import serialize_message
 
     from exo_pantoe_control.recording import BagWriter
@@ -137,14 +137,12 @@ def write_cost(tmp: Path, rounds: int = 5, ticks: int = 2000) -> tuple[float, fl
             finally:
                 writer_module.ChunkedMcapWriter = mc.ChunkedMcapWriter  # type: ignore[misc]
             loss = w.loss
-            w.loss = _NoLoss()  # type: ignore[assignment]
             start = time.process_time()
             for tick in range(ticks):
                 log = tick * 1_000_000
                 for topic, d in items:
                     w.write(topic, d, log)
             best[name] = min(best[name], (time.process_time() - start) / n * 1e6)
-            w.loss = loss
             w.close()
             start = time.process_time()
             for _ in range(ticks):
@@ -152,11 +150,6 @@ def write_cost(tmp: Path, rounds: int = 5, ticks: int = 2000) -> tuple[float, fl
                     loss.observe(topic, d)
             best["loss"] = min(best["loss"], (time.process_time() - start) / n * 1e6)
     return best["ours"], best["library"], best["loss"]
-
-
-class _NoLoss:
-    def observe(self, topic: str, cdr: bytes) -> None:
-        """Nothing: the loss counter is timed apart."""
 
 
 def print_write_cost(tmp: Path) -> dict[str, float]:
