@@ -40,3 +40,34 @@ def test_bulk_equals_incremental(pairs: list[tuple[int, int]]) -> None:
         inc.update(s, k)
     bulk = loss_from_counters([s for s, _ in pairs], [k for _, k in pairs])
     assert bulk.as_dict() == inc.as_dict()
+
+
+def _cdr(frame_id: str, seq: int, tick: int, has_tick: bool) -> bytes:
+    """A header (stamp, frame_id) followed by the 8-aligned uint64 seq [and tick], as the
+    stack's messages lay them out (CDR little-endian, encapsulation header first)."""
+    import struct
+
+    name = frame_id.encode() + b"\0"
+    out = b"\0\x01\0\0" + struct.pack("<iII", 1, 2, len(name)) + name
+    out += b"\0" * ((4 - len(out)) % 8)  # CDR alignment counts from after the 4-byte header
+    return out + struct.pack("<QQ" if has_tick else "<Q", *((seq, tick) if has_tick else (seq,)))
+
+
+@given(
+    st.booleans(),
+    st.text(alphabet="abc/_", max_size=9),
+    st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40)), max_size=60),
+)
+def test_per_message_observe_equals_read_counters_and_update(
+    has_tick: bool, frame_id: str, pairs: list[tuple[int, int]]
+) -> None:
+    """The per-message fast path (contiguous counters inline) keeps update()'s counts."""
+    from exo_pantoe_control.recording.loss import read_counters
+
+    fast, reference = TopicLoss(True, has_tick), TopicLoss(True, has_tick)
+    for seq, tick in pairs:
+        cdr = _cdr(frame_id, seq, tick, has_tick)
+        fast.observe(cdr)
+        reference.update(*read_counters(cdr, has_tick))
+    assert fast.as_dict() == reference.as_dict()
+    assert fast.last_seq == reference.last_seq and fast.last_tick == reference.last_tick
