@@ -13,4 +13,8 @@ class CalibrationError(HalError):
     """A calibration file is unreadable or holds values out of range; the message names them."""
 
 
-__all__ = ["BackendError", "CalibrationError", "HalError"]
+class ConfigureRefusedError(HalError):
+    """The HAL node's configure was refused; the message names the field and why."""
+
+
+__all__ = ["BackendError", "CalibrationError", "ConfigureRefusedError", "HalError"]

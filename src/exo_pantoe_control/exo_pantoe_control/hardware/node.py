@@ -15,11 +15,9 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.node import Node as PlainNode
@@ -40,18 +38,17 @@ from exo_pantoe_control.common.qos import (
     ESTOP_READER_QOS,
     STATE_QOS,
 )
-from exo_pantoe_control.device import DEVICE, DeviceError
 from exo_pantoe_control.hardware import convert, diagnostics
-from exo_pantoe_control.hardware.backend import JOINTS, Backend, BackendError, load_backend
-from exo_pantoe_control.hardware.calibration import Calibration
+from exo_pantoe_control.hardware.backend import JOINTS, load_backend
+from exo_pantoe_control.hardware.configure import BackendFactory, build_core, calibrate_and_store
 from exo_pantoe_control.hardware.core import HalCommand, HalCore
-from exo_pantoe_control.hardware.errors import CalibrationError
+from exo_pantoe_control.hardware.declare import declare_hal_parameters
+from exo_pantoe_control.hardware.errors import ConfigureRefusedError
 from exo_pantoe_control.hardware.loop import DeadlineLoop, Histogram, LoopThread
 from exo_pantoe_control.hardware.params import SPECS, cross_check
 from exo_pantoe_control.safety import ResetRefusedError, Status
 from exo_pantoe_msgs.msg import FootSensors, MotorCommand, SeaState, SimGroundTruth
 
-BackendFactory = Callable[[str], Backend]
 _POLL_S = 0.0002  # realtime: between ticks, look for commands this often [s]
 
 
@@ -60,34 +57,7 @@ class HardwareNode(ReleasingNode):
         super().__init__(
             topics.HARDWARE_NODE, automatically_declare_parameters_from_overrides=True, **kwargs
         )
-        # Overrides were auto-declared (so that `<backend>.<key>` ones exist); re-declare ours
-        # with their descriptors and ranges (the override value is kept).
-        # An override that its own range refuses, or of another type than the default (YAML
-        # `rate_hz: 1000`), would make rclpy raise here, in the constructor; declare that one
-        # untyped and unranged instead, so that configure judges it (an int for a float is
-        # fine) and refuses a bad one with a message naming it and its range.
-        bad: list[Any] = []
-        for spec in SPECS:
-            if self.has_parameter(spec.name):
-                value = self.get_parameter(spec.name).value
-                self.undeclare_parameter(spec.name)
-                value = list(value) if isinstance(value, tuple) else value
-                same_type = type(value) is type(spec.default) and (
-                    not isinstance(value, list)
-                    or all(type(v) is type(d) for v, d in zip(value, spec.default, strict=False))
-                )
-                if not same_type or spec.check(value) is not None:
-                    bad.append(spec)
-        param_specs.declare(self, [s for s in SPECS if s not in bad])
-        for spec in bad:
-            self.declare_parameter(
-                spec.name,
-                spec.default,
-                ParameterDescriptor(description=spec.description, dynamic_typing=True),
-            )
-        param_specs.install_validation(
-            self, SPECS, extra=cross_check, is_configured=self._configured
-        )
+        declare_hal_parameters(self, is_configured=self._configured)
         self._backend_factory = backend_factory or load_backend
         self._lock = threading.RLock()
         self._core: HalCore | None = None
@@ -145,39 +115,16 @@ class HardwareNode(ReleasingNode):
         name = values["backend"]
         # (rclpy annotates the values as plain values; they are Parameter objects)
         prefixed: dict[str, Any] = dict(self.get_parameters_by_prefix(name))
-        backend_params = {k: p.value for k, p in prefixed.items()}
         try:
-            backend = self._backend_factory(name)
-            backend.configure(backend_params)
-        except (BackendError, ValueError) as exc:
-            self.configure_errors = [f"backend {name!r}: {exc}"]
-            self.get_logger().error(f"configure refused: backend {name!r}: {exc}")
-            return FAILURE
-        calibration = Calibration(JOINTS)
-        path = values["calibration_file"]
-        try:
-            if path and Path(path).exists():
-                calibration.load(path)
-                self.get_logger().info(f"calibration loaded from {path}")
-        except CalibrationError as exc:
-            self.configure_errors = [str(exc)]
-            self.get_logger().error(f"configure refused: {exc}")
-            backend.close()
-            return FAILURE
-        try:
-            core = HalCore(
-                backend,
-                DEVICE,
-                rate_hz=values["rate_hz"],
-                command_timeout=values["command_timeout"],
-                expected_commands=self._expected,
-                calibration=calibration,
+            core, calibration_from = build_core(
+                values, {k: p.value for k, p in prefixed.items()}, self._backend_factory
             )
-        except ValueError as exc:
+        except ConfigureRefusedError as exc:
             self.configure_errors = [str(exc)]
             self.get_logger().error(f"configure refused: {exc}")
-            backend.close()
             return FAILURE
+        if calibration_from:
+            self.get_logger().info(f"calibration loaded from {calibration_from}")
         core.safety.set_estop_input(self._estop_input)
         if self._estop_requested:
             core.safety.trigger_estop("e-stop service (before configure)")
@@ -483,34 +430,14 @@ class HardwareNode(ReleasingNode):
             if core is None:
                 response.success, response.message = False, "not configured"
                 return response
-            if any(c.current for c in core.applied.values()):
-                response.success = False
-                response.message = (
-                    "refused: current is flowing; calibrate with the motors open-circuit "
-                    "(deactivate or e-stop first), joints at zero, springs unloaded"
-                )
-                return response
-            pose_values = self.get_parameter("calibration_pose").value
-            pose = {j: float(a) for j, a in zip(JOINTS, pose_values, strict=True)}
-            try:
-                cal = core.calibrate(pose)
-            except DeviceError as exc:
-                response.success, response.message = False, f"calibration_pose: {exc}"
-                return response
-            path = self._values.get("calibration_file", "")
-            stored = ""
-            if path:
-                try:
-                    cal.save(path)
-                except OSError as exc:
-                    response.success = False
-                    response.message = f"offsets measured but calibration_file {path!r}: {exc}"
-                    return response
-                stored = f"; stored in {path}"
-        offsets = {j: (o.encoder_counts, o.spring_deflection) for j, o in cal.offsets.items()}
-        response.success = True
-        response.message = f"offsets (counts, m) {offsets}{stored}"
-        self.get_logger().info("calibrated: " + response.message)
+            ok, message = calibrate_and_store(
+                core,
+                self.get_parameter("calibration_pose").value,
+                self._values.get("calibration_file", ""),
+            )
+        response.success, response.message = ok, message
+        if ok:
+            self.get_logger().info("calibrated: " + message)
         return response
 
     # ---- diagnostics -------------------------------------------------------------------------
