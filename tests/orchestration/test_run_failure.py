@@ -72,3 +72,15 @@ def test_a_fault_with_no_dead_node_is_reported_alone_after_the_grace(
     failure = stack.run_strides(20, _no_progress, timeout=60.0)
     assert failure == f"hardware_node: latched fault: {stack.status.fault}"
     assert clock[0] >= stack_mod.FAULT_CAUSE_GRACE  # it did wait for a cause
+
+
+def test_refusal_reasons_are_read_from_the_nodes_log() -> None:
+    log = (
+        "[INFO] [1.0] [hardware_node]: starting\n"
+        "[ERROR] [1.1] [hardware_node]: configure refused: rate_hz: 5 is outside [100, 5000]\n"
+        "[ERROR] [1.1] [hardware_node]: configure refused: backend 'sim': seed: -1 ...\n"
+    )
+    assert stack_mod.refusal_reasons(log, "configure") == (
+        "rate_hz: 5 is outside [100, 5000]; backend 'sim': seed: -1 ..."
+    )
+    assert stack_mod.refusal_reasons(log, "activate") == ""

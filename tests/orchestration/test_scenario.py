@@ -41,7 +41,8 @@ def _write(tmp_path: Path, data: dict[str, Any]) -> str:
 @pytest.mark.parametrize(
     ("data", "fragment"),
     [
-        ({"strides": 0}, "strides: 0 outside [1, 100000]"),
+        ({"strides": 0}, "strides: 0 is outside the allowed range [1, 100000]"),
+        ({"seed": -1}, "seed: -1 is outside the allowed range [0, 2147483647]"),
         ({"clock": "wall"}, "clock: 'wall' is not one of lockstep, realtime"),
         ({"speed": 9.0}, "speed: 9.0 m/s outside [0.2, 2.5]"),
         ({"nodes": ["hardware_node"]}, "nodes: 'recorder' is required"),
@@ -73,6 +74,33 @@ def test_priority_default_override_and_record() -> None:
     assert s.with_overrides(priority=0).to_dict()["priority"] == 0
     with pytest.raises(ScenarioError, match=r"priority: 120 is outside the allowed range"):
         s.with_overrides(priority=120)
+
+
+@pytest.mark.parametrize(
+    ("change", "fragment"),
+    [
+        ({"strides": 0}, "strides: 0 is outside the allowed range [1, 100000]"),
+        ({"seed": -1}, "seed: -1 is outside the allowed range [0, 2147483647]"),
+        ({"seed": 2**31}, "seed: 2147483648 is outside the allowed range"),
+        ({"clock": "wall"}, "clock: 'wall' is not one of lockstep, realtime"),
+    ],
+)
+def test_command_line_overrides_are_checked_like_the_file(
+    change: dict[str, Any], fragment: str
+) -> None:
+    """`--strides 0` or `--seed -1` is refused before anything starts (not after a walk of no
+    strides, or by the simulator with a traceback)."""
+    with pytest.raises(ScenarioError) as err:
+        scen.load("active_toe").with_overrides(**change)
+    assert fragment in str(err.value)
+    assert scen.load("active_toe").with_overrides(strides=1, seed=0).seed == 0
+
+
+def test_the_seed_range_is_the_simulators() -> None:
+    from exo_pantoe_sim.backend import SPECS as SIM_SPECS
+
+    (seed,) = [s for s in SIM_SPECS if s.name == "seed"]
+    assert (seed.min, seed.max) == (0, scen.MAX_SEED)
 
 
 def test_unknown_name_lists_shipped() -> None:

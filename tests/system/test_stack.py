@@ -266,6 +266,21 @@ def test_node_refused_at_start_up_fails_the_run_naming_it(tmp_path: Path) -> Non
     assert _leftover_nodes(str(tmp_path)) == []
 
 
+def test_hal_refusing_its_backend_parameter_fails_the_run_saying_why(tmp_path: Path) -> None:
+    """The HAL starts and refuses a bad value at configure: the run quotes the reason the
+    node logged (not just "see its log") and leaves no process behind."""
+    scenario = tmp_path / "bad_sim.yaml"
+    scenario.write_text("name: bad_sim\nparameters: {hardware_node: {sim.noise_scale: -1.0}}\n")
+    proc = _run(tmp_path, "--scenario", str(scenario), "--strides", "2", "--no-analysis")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert (
+        "hardware_node: configure refused (node is unconfigured): backend 'sim': sim backend: "
+        "noise_scale: -1.0 is outside the allowed range [0, 10]"
+    ) in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert _leftover_nodes(str(tmp_path)) == []
+
+
 def test_node_hung_at_start_up_fails_the_run_naming_it(tmp_path: Path) -> None:
     """A node that never offers its lifecycle services (SIGSTOPped as soon as it exists): the
     run exits 1 naming it as hung, and no process is left (a stopped one needs SIGKILL)."""

@@ -23,8 +23,9 @@ from ..gait_phase.node import cross_checks as detector_cross_checks
 from ..gait_phase.pairing import TickPairer
 from ..gait_phase.params import DetectorParams, detector_values
 from ..hardware.backend import load_backend
-from ..hardware.calibration import Calibration
+from ..hardware.configure import build_core
 from ..hardware.core import HalCore
+from ..hardware.errors import ConfigureRefusedError
 from ..hardware.params import SPECS as HAL_SPECS
 from ..hardware.params import cross_check as hal_cross_check
 from ..impedance.controller import for_joint
@@ -67,27 +68,17 @@ def compose(node_params: Mapping[str, Mapping[str, Any]]) -> Composition:
     errors = hal_cross_check(hal)
     if errors:
         raise OrchestrationError(f"{topics.HARDWARE_NODE}: parameter refused: {'; '.join(errors)}")
-    name = hal["backend"]
-    prefix = name + "."
-    backend = load_backend(name)
-    backend.configure(
-        {
-            k[len(prefix) :]: v
-            for k, v in node_params[topics.HARDWARE_NODE].items()
-            if k.startswith(prefix)
-        }
-    )
-    calibration = Calibration(("ankle", "toe"))
-    if hal["calibration_file"] and Path(hal["calibration_file"]).exists():
-        calibration.load(hal["calibration_file"])
-    core = HalCore(
-        backend,
-        DEVICE,
-        rate_hz=hal["rate_hz"],
-        command_timeout=hal["command_timeout"],
-        expected_commands=tuple(hal["expected_commands"]),
-        calibration=calibration,
-    )
+    # What the HAL node's configure does with the same values (hardware/configure.py).
+    prefix = hal["backend"] + "."
+    backend_params = {
+        k[len(prefix) :]: v
+        for k, v in node_params[topics.HARDWARE_NODE].items()
+        if k.startswith(prefix)
+    }
+    try:
+        core, _ = build_core(hal, backend_params, load_backend)
+    except ConfigureRefusedError as exc:
+        raise OrchestrationError(f"{topics.HARDWARE_NODE}: configure refused: {exc}") from exc
 
     detector = pairer = None
     detector_lockstep = False

@@ -39,6 +39,7 @@ REQUIRED_NODES = (topics.HARDWARE_NODE, topics.RECORDER)
 SHIPPED = ("rigid_plate", "passive_toe", "active_toe")
 SPEED_RANGE = (0.2, 2.5)  # m/s: what the wearer model's normative data can be scaled to
 MAX_STRIDES = 100_000
+MAX_SEED = 2**31 - 1  # the simulated backend's `seed` range (exo_pantoe_sim.backend)
 DEFAULT_PRIORITY = 10  # low for SCHED_FIFO: below the kernel's own threaded interrupts (50)
 
 
@@ -60,10 +61,13 @@ class Scenario:
     def with_overrides(self, **changes: Any) -> Scenario:
         data = {k: getattr(self, k) for k in self.__dataclass_fields__}
         data.update({k: v for k, v in changes.items() if v is not None})
+        given = ", ".join(f"{k}={v}" for k, v in changes.items() if v is not None)
+        where = f"scenario {self.name!r} with {given}"
+        _check_run(where, data["strides"], data["seed"], data["clock"])
         try:
             sched.check_priority(data["priority"])
         except ValueError as exc:
-            raise ScenarioError(f"{self.source or self.name}: {exc}") from exc
+            raise ScenarioError(f"{where}: {exc}") from exc
         return Scenario(**data)
 
     def to_dict(self) -> dict[str, Any]:
@@ -136,11 +140,9 @@ def from_mapping(data: Any, source: str = "") -> Scenario:
 
     name = get("name", str, Path(source).stem if source else "scenario")
     strides = get("strides", int, 20)
-    if not 1 <= strides <= MAX_STRIDES:
-        raise ScenarioError(f"{where}: strides: {strides} outside [1, {MAX_STRIDES}]")
+    seed = get("seed", int, 1)
     clock = get("clock", str, "lockstep")
-    if clock not in CLOCKS:
-        raise ScenarioError(f"{where}: clock: {clock!r} is not one of {', '.join(CLOCKS)}")
+    _check_run(where, strides, seed, clock)
     priority = get("priority", int, DEFAULT_PRIORITY)
     try:
         sched.check_priority(priority)
@@ -185,7 +187,7 @@ def from_mapping(data: Any, source: str = "") -> Scenario:
         name=name,
         description=get("description", str, ""),
         strides=strides,
-        seed=get("seed", int, 1),
+        seed=seed,
         clock=clock,
         speed=speed,
         speed_schedule=tuple(schedule),
@@ -195,6 +197,18 @@ def from_mapping(data: Any, source: str = "") -> Scenario:
         source=source,
         priority=priority,
     )
+
+
+def _check_run(where: str, strides: int, seed: int, clock: str) -> None:
+    """The run's own fields, from a file or from the command line."""
+    if not 1 <= strides <= MAX_STRIDES:
+        raise ScenarioError(
+            f"{where}: strides: {strides} is outside the allowed range [1, {MAX_STRIDES}]"
+        )
+    if not 0 <= seed <= MAX_SEED:
+        raise ScenarioError(f"{where}: seed: {seed} is outside the allowed range [0, {MAX_SEED}]")
+    if clock not in CLOCKS:
+        raise ScenarioError(f"{where}: clock: {clock!r} is not one of {', '.join(CLOCKS)}")
 
 
 def _check_speed(where: str, key: str, v: float) -> None:

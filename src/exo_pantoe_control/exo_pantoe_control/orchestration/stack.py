@@ -179,14 +179,26 @@ class Stack:
                     f"{name}: exited during start-up with status {proc.returncode()}: {last}"
                 ) from exc
         for name in self.procs:
-            client.transition(name, "configure", timeout=self.startup_timeout)
+            self._transition(client, name, "configure", timeout=self.startup_timeout)
         for name in ACTIVATION_ORDER:
             if name in self.procs and name != topics.HARDWARE_NODE:
-                client.transition(name, "activate")
+                self._transition(client, name, "activate")
         self._wait_subscribers()
         if topics.RECORDER in self.procs:
             self._wait_recorder_matched()
-        client.transition(topics.HARDWARE_NODE, "activate")
+        self._transition(client, topics.HARDWARE_NODE, "activate")
+
+    def _transition(
+        self, client: LifecycleClient, name: str, transition: str, timeout: float = 10.0
+    ) -> None:
+        """`client.transition`; a refusal is quoted with the reasons the node logged."""
+        try:
+            client.transition(name, transition, timeout=timeout)
+        except OrchestrationError as exc:
+            why = refusal_reasons(self.procs[name].tail(40), transition)
+            if not why:
+                raise
+            raise OrchestrationError(f"{str(exc).removesuffix('; see its log')}: {why}") from exc
 
     def _wait_until(self, settled: Callable[[], bool], why_not: Callable[[], str]) -> None:
         """Spin until `settled()`; a dead node or the start-up timeout ends it with an error."""
@@ -325,6 +337,15 @@ class Stack:
             res = proc.stop(timeout=10.0 if name == topics.RECORDER else 5.0)
             results[name] = f"exit {res.returncode} after {res.signal_used}"
         return results
+
+
+def refusal_reasons(log_tail: str, transition: str) -> str:
+    """What a node logged as '<transition> refused: <why>' (every node does, one line per
+    reason), joined; '' when it logged none."""
+    marker = f"{transition} refused: "
+    return "; ".join(
+        line.split(marker, 1)[1].strip() for line in log_tail.splitlines() if marker in line
+    )
 
 
 def provenance(
