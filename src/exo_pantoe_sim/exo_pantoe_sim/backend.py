@@ -87,6 +87,8 @@ SPECS: tuple[ParamSpec, ...] = (
 _BY_NAME = {s.name: s for s in SPECS}
 DEVICE_PREFIX = "device."
 
+_NUMBER = (int, float)  # what write() takes as dt (a tuple: `int | float` is rebuilt per call)
+
 # Penalty stops a little past the range of motion (the wearer's anatomy / the frame).
 _STOP_STIFFNESS = {"ankle": 200.0, "toe": 20.0}
 
@@ -217,7 +219,7 @@ class SimBackend:
 
     def write(self, commands: Mapping[str, JointCommand], dt: float) -> None:
         self._require()
-        if not (isinstance(dt, int | float) and math.isfinite(dt) and 0.0 < dt <= 0.1):
+        if not (isinstance(dt, _NUMBER) and math.isfinite(dt) and 0.0 < dt <= 0.1):
             raise BackendError(f"write: dt must be in (0, 0.1] s, got {dt!r}")
         if dt != self._substep_dt:
             self._choose_substeps(dt)
@@ -270,14 +272,16 @@ class SimBackend:
         foot: FootReading = self.foot_sensors.measure(s)
         ankle = self.plants["ankle"]
         toe = self.plants["toe"]
-        wearer_torque = {
-            name: 0.0
-            if self.free_limb
-            else self.wearer.joint_torque(
-                name, p.joint_angle, p.joint_velocity, s, inertia=self.inertia[name]
+        ankle_wearer = toe_wearer = 0.0
+        if not self.free_limb:
+            torque = self.wearer.joint_torque
+            inertia = self.inertia
+            ankle_wearer = torque(
+                "ankle", ankle.joint_angle, ankle.joint_velocity, s, inertia=inertia["ankle"]
             )
-            for name, p in self.plants.items()
-        }
+            toe_wearer = torque(
+                "toe", toe.joint_angle, toe.joint_velocity, s, inertia=inertia["toe"]
+            )
         truth = GroundTruth(
             phase=s.phase,
             event=s.event,
@@ -291,8 +295,8 @@ class SimBackend:
             toe_angle=toe.joint_angle,
             ankle_device_torque=ankle.device_torque(),
             toe_device_torque=toe.device_torque(),
-            ankle_wearer_torque=wearer_torque["ankle"],
-            toe_wearer_torque=wearer_torque["toe"],
+            ankle_wearer_torque=ankle_wearer,
+            toe_wearer_torque=toe_wearer,
             ankle_moment_demand=s.ankle_moment_demand,
             vertical_grf=s.vertical_grf,
             center_of_pressure=s.center_of_pressure,

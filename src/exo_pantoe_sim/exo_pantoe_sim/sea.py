@@ -138,6 +138,14 @@ class SeaPlant:
         self._c_end = 2.0 * options.end_stop_damping_ratio * math.sqrt(self._k_end * self._J)
         self._tau_th = m.thermal_time_constant
         self._rth = m.thermal_resistance
+        # the options the step reads, as plain attributes (the options are frozen)
+        self._locked = options.locked
+        self._ks = options.stop_stiffness
+        self._bs = options.stop_damping
+        self._ambient = options.ambient_temperature
+        # exp(-dt / tau_th) of the winding model for the last dt (the same every tick)
+        self._thermal_decay_dt = math.nan
+        self._thermal_decay = math.nan
         self.substeps = 1
         self.iterations = 2  # force evaluations per substep (implicit-midpoint fixed point)
         self._dw = (0.0, 0.0)  # velocity changes of the last substep (the next first guess)
@@ -147,6 +155,10 @@ class SeaPlant:
         # state is a new object, so it can never hit a stale entry.
         self._partials_key: tuple[float, float] | None = None
         self._partials_val = (0.0, 0.0, 0.0)
+        # `_energy` at the last (joint angle, motor angle), the same way: a step's end energy
+        # is its successor's start energy.
+        self._energy_key: tuple[float, float] | None = None
+        self._energy_val = 0.0
         # state
         self.motor_angle = 0.0  # [rad], true (no encoder offset)
         self.motor_velocity = 0.0  # [rad/s]
@@ -251,11 +263,11 @@ class SeaPlant:
         back_loss = self._back_loss
         vmax = self._vmax
         I = self._I
-        locked = self.options.locked
+        locked = self._locked
         stop_lo = self._stop_lo
         stop_hi = self._stop_hi
-        ks = self.options.stop_stiffness
-        bs = self.options.stop_damping
+        ks = self._ks
+        bs = self._bs
         g0, g1, g2, x_rest, g4 = self._g
         ankle = self._ankle
         nut_lo = self._nut_lo
@@ -476,10 +488,11 @@ class SeaPlant:
         self.last_load_torque = tload / n
         self.last_device_torque = tdev / n
         # one-node winding temperature, exact for constant copper loss over dt
-        t_inf = self.options.ambient_temperature + self._rth * copper / dt
-        self.winding_temperature = t_inf + (self.winding_temperature - t_inf) * math.exp(
-            -dt / self._tau_th
-        )
+        t_inf = self._ambient + self._rth * copper / dt
+        if dt != self._thermal_decay_dt:
+            self._thermal_decay = math.exp(-dt / self._tau_th)
+            self._thermal_decay_dt = dt
+        self.winding_temperature = t_inf + (self.winding_temperature - t_inf) * self._thermal_decay
 
     def _deflection(self, qj: float, nut: float) -> float:
         """Spring deflection for joint angle and nut position [m] (value only)."""
@@ -491,10 +504,17 @@ class SeaPlant:
         return math.hypot(g0 * math.cos(beta) + g2 + nut, g0 * math.sin(beta) - g4) - g3
 
     def _energy(self, qj: float, qm: float) -> float:
-        """Elastic energy: the spring plus the ball-screw end stop if it is engaged."""
+        """Elastic energy: the spring plus the ball-screw end stop if it is engaged
+        (remembered for the last (qj, qm) objects, like `_partials`)."""
+        key = self._energy_key
+        if key is not None and key[0] is qj and key[1] is qm:
+            return self._energy_val
         x = self._partials(qj, qm)[0]
         e = 0.0 if (self._tension_only and x < 0.0) else 0.5 * self._k * x * x
-        return e + self._end_energy(self._ratio * qm)
+        e += self._end_energy(self._ratio * qm)
+        self._energy_key = (qj, qm)
+        self._energy_val = e
+        return e
 
     def _end_energy(self, nut: float) -> float:
         """Energy in the ball-screw end stops at this nut position [J]."""

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import random
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from exo_pantoe_control.gait_phase.events import PHASE_AFTER, Event, Phase
 from exo_pantoe_sim.foot import contact_split
@@ -48,10 +49,13 @@ STRIDE_Z_CLIP = 3.0  # stride-time and amplitude draws are clipped to +-3 SD
 IMPULSE_SAMPLES = 400  # samples per stride for the vertical-impulse normalisation
 
 
-@dataclass(frozen=True, slots=True)
-class WearerState:
+class WearerState(NamedTuple):
     """The wearer at one instant. Angles in rad (ankle + = plantarflexion, toe + = toe
-    dorsiflexion), moments in N m (+ plantarflexor), forces in N (+ = load)."""
+    dorsiflexion), moments in N m (+ plantarflexor), forces in N (+ = load).
+
+    A NamedTuple (immutable, like the sim's other per-tick records JointLoad and EnergyTerms):
+    built every 1 ms tick, it costs a quarter of a frozen dataclass, which sets each of its 19
+    fields through object.__setattr__."""
 
     time: float
     stride: int  # index of the current stride, 0 for the first (its HS is at t = 0)
@@ -90,6 +94,11 @@ class _Stride:
 
 
 _REGION_AFTER_EVENT = (0, 1, 1, 2, 3)  # index into EVENT_ORDER -> foot.contact_split region
+# The same index -> the event and the phase it opens, as the plain ints WearerState carries
+# (int() of an IntEnum member costs more than the look-up; this runs every tick).
+_EVENT_INT = tuple(int(e) for e in EVENT_ORDER)
+_PHASE_INT_AFTER = tuple(int(PHASE_AFTER[e]) for e in EVENT_ORDER)
+_NO_EVENT = int(Event.NONE)
 
 
 class Wearer:
@@ -279,15 +288,14 @@ class Wearer:
         else:
             grf = max(g0 * (1.0 + (st.grf_gain - 1.0) * (g0 - 1.0)) * st.grf_scale, 0.0)
         cop, heel, fore, toe = contact_split(p, tpl.foot_flat, tpl.heel_off, tpl.toe_off, region)
-        event_now = EVENT_ORDER[e]
-        event = int(event_now) if ev[e] > self._last_t else int(Event.NONE)
+        event = _EVENT_INT[e] if ev[e] > self._last_t else _NO_EVENT
         state = WearerState(
             time=t,
             stride=self._k,
             cycle_percent=100.0 * s,
             stride_time=duration,
             speed=self.params.speed_at(t),
-            phase=int(PHASE_AFTER[event_now]),
+            phase=_PHASE_INT_AFTER[e],
             event=event,
             ankle_angle=a0,
             ankle_velocity=a1 * p_rate,

@@ -23,7 +23,6 @@ from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSam
 from exo_pantoe_control.safety import (
     OPEN_CIRCUIT,
     CommandRequest,
-    JointFeedback,
     SafetyLayer,
     SafetyOutcome,
     Status,
@@ -193,16 +192,8 @@ class HalCore:
         step_dt = ticks * self.dt if dt is None else dt
         t = self.time_of(self.tick)
         outcomes: dict[str, SafetyOutcome] = {}
+        samples = self.last.joints
         for name in self.joints:
-            s = self.last.joints[name]
-            feedback = JointFeedback(
-                joint_angle=s.joint_angle,
-                joint_velocity=s.joint_velocity,
-                spring_deflection=s.spring_deflection,
-                moment_arm=s.moment_arm,
-                motor_current=s.motor_current,
-                winding_temperature=s.winding_temperature,
-            )
             cmd = commands.get(name)
             request = None
             if cmd is not None:
@@ -210,7 +201,8 @@ class HalCore:
                     self.time_of(cmd.answers_tick) if cmd.answers_tick <= self.tick else math.nan
                 )
                 request = CommandRequest(cmd.mode, cmd.current, answered)
-            outcomes[name] = self.safety.apply(name, request, feedback, t, step_dt)
+            # The sample has every field the safety layer reads (safety.JointReadings).
+            outcomes[name] = self.safety.apply(name, request, samples[name], t, step_dt)
         self._outcomes = outcomes
         self.applied = {name: o.command for name, o in outcomes.items()}
         # A long stall (realtime overrun) is written in pieces: a simulator may refuse one

@@ -8,6 +8,7 @@ from .layer import (
     OPEN_CIRCUIT,
     CommandRequest,
     JointFeedback,
+    JointReadings,
     SafetyLayer,
     SafetyOutcome,
 )
@@ -24,6 +25,7 @@ __all__ = [
     "CommandRequest",
     "EStop",
     "JointFeedback",
+    "JointReadings",
     "JointSafetyLimits",
     "LimitsError",
     "ResetRefusedError",

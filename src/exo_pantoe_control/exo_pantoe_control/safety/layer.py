@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from exo_pantoe_control.hardware.backend import JointCommand
 
@@ -63,6 +64,25 @@ class CommandRequest:
     answered_time: float  # HAL time of the sample it answers [s]; inf/NaN = unknown tick
 
 
+class JointReadings(Protocol):
+    """What the safety layer reads of the newest sample (calibrated, derived): JointFeedback,
+    or any record with these fields. The HAL passes its JointSample itself, which has them all,
+    rather than copying six of them into a JointFeedback per joint and tick."""
+
+    @property
+    def joint_angle(self) -> float: ...  # [rad]
+    @property
+    def joint_velocity(self) -> float: ...  # [rad/s]
+    @property
+    def spring_deflection(self) -> float: ...  # [m]
+    @property
+    def moment_arm(self) -> float: ...  # joint torque per spring force [m], signed
+    @property
+    def motor_current(self) -> float: ...  # measured [A]
+    @property
+    def winding_temperature(self) -> float: ...  # the backend's estimate [K], NaN if none
+
+
 @dataclass(frozen=True, slots=True)
 class JointFeedback:
     """What the safety layer looks at, from the newest sample (calibrated, derived)."""
@@ -91,7 +111,7 @@ class _JointState:
     held: CommandRequest | None = None
     latched: int = 0  # Status bits
     reasons: dict[Status, str] = field(default_factory=dict)
-    last_feedback: JointFeedback | None = None
+    last_feedback: JointReadings | None = None
     last_time: float = math.nan
     rejected: int = 0
     watchdog_trips: int = 0
@@ -253,7 +273,7 @@ class SafetyLayer:
         self,
         joint: str,
         request: CommandRequest | None,
-        feedback: JointFeedback,
+        feedback: JointReadings,
         t: float,
         dt: float,
     ) -> SafetyOutcome:
@@ -330,7 +350,7 @@ def _plausible(request: CommandRequest, lim: JointSafetyLimits, t: float) -> boo
     return math.isfinite(request.current) and abs(request.current) <= lim.reject_current
 
 
-def _limit_violation(lim: JointSafetyLimits, fb: JointFeedback) -> str | None:
+def _limit_violation(lim: JointSafetyLimits, fb: JointReadings) -> str | None:
     if not math.isfinite(fb.joint_velocity) or abs(fb.joint_velocity) > lim.max_joint_velocity:
         return (
             f"joint velocity {fb.joint_velocity:.4g} rad/s beyond "
@@ -345,7 +365,7 @@ def _limit_violation(lim: JointSafetyLimits, fb: JointFeedback) -> str | None:
     return None
 
 
-def _drives_past_rom(lim: JointSafetyLimits, fb: JointFeedback, current: float) -> bool:
+def _drives_past_rom(lim: JointSafetyLimits, fb: JointReadings, current: float) -> bool:
     """True when `current` makes joint torque that pushes further past (or into) a ROM end."""
     if current == 0.0:
         return False

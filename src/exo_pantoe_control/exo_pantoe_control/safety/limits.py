@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from functools import cached_property
 from typing import Any
 
 from .errors import LimitsError
@@ -43,7 +44,7 @@ class JointSafetyLimits:
         if errors:
             raise LimitsError(f"safety limits of {self.joint!r}: " + "; ".join(errors))
 
-    @property
+    @cached_property  # the record is frozen; the thermal derating asks every tick
     def continuous_current(self) -> float:
         """The current whose steady-state copper loss holds the winding at its maximum."""
         rise = self.max_winding_temperature - self.ambient_temperature

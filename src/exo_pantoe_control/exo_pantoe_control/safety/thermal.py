@@ -18,10 +18,25 @@ from .limits import JointSafetyLimits
 class ThermalModel:
     limits: JointSafetyLimits
     temperature: float = field(default=math.nan)  # [K]; starts at ambient
+    # exp(-dt / tau) for the last (dt, tau) asked for: the HAL asks for the same dt every tick,
+    # twice (update and current_limit).
+    _decay_key: tuple[float, float] = field(
+        default=(math.nan, math.nan), init=False, repr=False, compare=False
+    )
+    _decay: float = field(default=math.nan, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not math.isfinite(self.temperature):
             self.temperature = self.limits.ambient_temperature
+
+    def _decay_over(self, dt: float) -> float:
+        """exp(-dt / thermal_time_constant), remembered for the last dt."""
+        tau = self.limits.thermal_time_constant
+        key = self._decay_key
+        if dt != key[0] or tau != key[1]:
+            self._decay = math.exp(-dt / tau)
+            self._decay_key = (dt, tau)
+        return self._decay
 
     def update(self, current: float, dt: float) -> float:
         """Advance by dt [s] carrying `current` [A]; returns the new temperature [K]."""
@@ -31,7 +46,7 @@ class ThermalModel:
         steady = lim.ambient_temperature + current * current * (
             lim.winding_resistance * lim.thermal_resistance
         )
-        decay = math.exp(-dt / lim.thermal_time_constant)
+        decay = self._decay_over(dt)
         self.temperature = steady + (self.temperature - steady) * decay
         return self.temperature
 
@@ -53,7 +68,7 @@ class ThermalModel:
             )
             derated = lim.peak_current + frac * (cont - lim.peak_current)
         if dt > 0.0:
-            decay = math.exp(-dt / lim.thermal_time_constant)
+            decay = self._decay_over(dt)
             steady_max = (lim.max_winding_temperature - t * decay) / (1.0 - decay)
             rise = max(0.0, steady_max - lim.ambient_temperature)
             per_amp2 = lim.winding_resistance * lim.thermal_resistance
