@@ -25,6 +25,8 @@ class BagInfo:
     provenance: dict[str, Any]
     loss: dict[str, TopicLoss] = field(default_factory=dict)
     recorded_loss: dict[str, Any] | None = None  # loss.yaml as the recorder wrote it
+    # topic -> why its seq/tick counters could not be decoded (its loss is then unknown)
+    undecoded: dict[str, str] = field(default_factory=dict)
 
     @property
     def duration_s(self) -> float:
@@ -35,6 +37,7 @@ def bag_info(path: str | Path) -> BagInfo:
     with Bag(path) as bag:
         counts: dict[str, int] = {}
         losses: dict[str, TopicLoss] = {}
+        undecoded: dict[str, str] = {}
         start, end = None, 0
         for topic in bag.topics:
             blocks = bag.raw(topic)
@@ -48,7 +51,8 @@ def bag_info(path: str | Path) -> BagInfo:
             if has_seq:
                 try:
                     arr = decode(blocks, layout_of(bag.definition(topic), bag.topics[topic]))
-                except SchemaError:
+                except SchemaError as exc:
+                    undecoded[topic] = str(exc)  # reported: its loss is unknown, not zero
                     continue
                 tick_name = arr.dtype.names[3] if has_tick and arr.dtype.names else None
                 losses[topic] = loss_from_counters(
@@ -68,6 +72,7 @@ def bag_info(path: str | Path) -> BagInfo:
             bag.provenance,
             losses,
             recorded,
+            undecoded,
         )
 
 
@@ -87,6 +92,8 @@ def format_info(info: BagInfo) -> str:
         lost = f"{loss.lost + (loss.first_seq or 0):>6}" if loss else f"{'-':>6}"
         skipped = f"{loss.ticks_skipped:>13}" if loss and loss.has_tick else f"{'-':>13}"
         lines.append(f"{topic:<{width}}  {info.counts[topic]:>9}  {lost}  {skipped}  {type_name}")
+    for topic, why in sorted(info.undecoded.items()):
+        lines.append(f"note: {topic}: loss unknown, its seq/tick could not be decoded: {why}")
     return "\n".join(lines)
 
 
