@@ -53,17 +53,27 @@ def _cdr(frame_id: str, seq: int, tick: int, has_tick: bool) -> bytes:
     return out + struct.pack("<QQ" if has_tick else "<Q", *((seq, tick) if has_tick else (seq,)))
 
 
+# Steps of seq and tick between messages: mostly +1 (the fast path), with gaps, repeats and
+# steps back mixed in (the general path), so that both paths and the switches between them run.
+_STEPS = st.sampled_from([1, 1, 1, 1, 1, 2, 0, 5, -3])
+
+
 @given(
     st.booleans(),
     st.text(alphabet="abc/_", max_size=9),
-    st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40)), max_size=60),
+    st.integers(0, 40),
+    st.lists(st.tuples(_STEPS, _STEPS), max_size=60),
 )
 def test_per_message_observe_equals_read_counters_and_update(
-    has_tick: bool, frame_id: str, pairs: list[tuple[int, int]]
+    has_tick: bool, frame_id: str, start: int, steps: list[tuple[int, int]]
 ) -> None:
     """The per-message fast path (contiguous counters inline) keeps update()'s counts."""
     from exo_pantoe_control.recording.loss import read_counters
 
+    pairs, seq, tick = [], start, start
+    for dseq, dtick in steps:
+        seq, tick = max(0, seq + dseq), max(0, tick + dtick)
+        pairs.append((seq, tick))
     fast, reference = TopicLoss(True, has_tick), TopicLoss(True, has_tick)
     for seq, tick in pairs:
         cdr = _cdr(frame_id, seq, tick, has_tick)
@@ -71,3 +81,11 @@ def test_per_message_observe_equals_read_counters_and_update(
         reference.update(*read_counters(cdr, has_tick))
     assert fast.as_dict() == reference.as_dict()
     assert fast.last_seq == reference.last_seq and fast.last_tick == reference.last_tick
+
+
+def test_contiguous_counters_take_the_fast_path_and_count_everything() -> None:
+    t = TopicLoss(True, True)
+    for seq, tick in [(0, 0), (1, 1), (2, 2), (4, 3), (5, 4), (6, 7)]:
+        t.observe(_cdr("base", seq, tick, True))
+    assert (t.received, t.lost, t.last_seq, t.last_tick) == (6, 1, 6, 7)
+    assert (t.tick_gaps, t.ticks_skipped) == (1, 2)
