@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -145,15 +146,72 @@ def test_truth_and_detector_strides_agree(tmp_path: Path) -> None:
     assert (a.source, b.source) == ("gait_phase", "ground_truth")
 
 
-@given(st.lists(st.floats(-1e3, 1e3), min_size=2, max_size=40))
-def test_parts_split_exactly(values: list[float]) -> None:
-    p = np.asarray(values)
-    t = np.arange(p.size) * 0.01
+def _parts_by_hand(t: list[float], p: list[float]) -> tuple[list[float], list[float]]:
+    """Positive and negative areas of each segment of the linear interpolant, from geometry:
+    one sign (zero counts as either) -> the trapezoid h (a + b) / 2 on that side; a sign change
+    -> two triangles split at the zero t = a / (a - b) of the way, areas h a^2 / (2 |a - b|)
+    (on a's side) and h b^2 / (2 |a - b|) (on b's side)."""
+    pos: list[float] = []
+    neg: list[float] = []
+    for (t0, a), (t1, b) in itertools.pairwise(zip(t, p, strict=True)):
+        h = t1 - t0
+        if a >= 0.0 and b >= 0.0:
+            pos.append(h * (a + b) / 2.0)
+            neg.append(0.0)
+        elif a <= 0.0 and b <= 0.0:
+            pos.append(0.0)
+            neg.append(h * (a + b) / 2.0)
+        else:
+            # triangle = base (the time on that side of the zero) x height (the end value) / 2;
+            # base first so that tiny values do not underflow as a^2
+            span = abs(a - b)
+            up, down = (a, b) if a > 0.0 else (b, a)
+            pos.append(h * abs(up) / span * up / 2.0)
+            neg.append(h * abs(down) / span * down / 2.0)
+    return pos, neg
+
+
+def _assert_parts_match(t: np.ndarray, p: np.ndarray, pos: np.ndarray, neg: np.ndarray) -> None:
+    """Each segment's parts equal the geometry's to 1e-12 of the segment's scale h (|a| + |b|)
+    (relative to the part itself is not reachable: a sliver triangle next to a zero near one end
+    loses digits in 1 - a / (a - b), e.g. 109 -> -0.0039 is 1.5e-12 off)."""
+    ref_pos, ref_neg = _parts_by_hand(t.tolist(), p.tolist())
+    scale = np.diff(t) * (np.abs(p[:-1]) + np.abs(p[1:]))
+    assert np.all(np.abs(pos - np.asarray(ref_pos)) <= 1e-12 * scale), (pos, ref_pos)
+    assert np.all(np.abs(neg - np.asarray(ref_neg)) <= 1e-12 * scale), (neg, ref_neg)
+
+
+def test_parts_by_hand_on_a_worked_example() -> None:
+    # 0 -> 2 -> -2 -> -1 -> 0 -> 3 at unit steps: +1, then +0.5 / -0.5 (zero halfway), -1.5,
+    # -0.5, +1.5
+    pos, neg = _parts_by_hand([0.0, 1.0, 2.0, 3.0, 4.0, 5.0], [0.0, 2.0, -2.0, -1.0, 0.0, 3.0])
+    assert pos == [1.0, 0.5, 0.0, 0.0, 1.5]
+    assert neg == [0.0, -0.5, -1.5, -0.5, 0.0]
+
+
+@given(
+    st.lists(
+        st.tuples(st.floats(-1e3, 1e3), st.floats(1e-4, 1.0)),  # (sample, time step before it)
+        min_size=2,
+        max_size=40,
+    )
+)
+def test_parts_split_exactly(samples: list[tuple[float, float]]) -> None:
+    p = np.asarray([v for v, _ in samples])
+    t = np.cumsum([h for _, h in samples])  # uneven sampling
     pos, neg = trapezoid_parts(t, p)
     np.testing.assert_allclose(pos + neg, trapezoid(t, p), atol=1e-9)
     assert np.all(pos >= 0) and np.all(neg <= 0)
-    # Against a fine grid of the same piecewise-linear signal
-    fine_t = np.linspace(t[0], t[-1], 200 * p.size + 1)
-    fine = np.interp(fine_t, t, p)
-    ref = trapezoid_parts(fine_t, fine)[0].sum()
-    assert abs(pos.sum() - ref) <= 1e-6 * (1 + np.abs(p).max())
+    # Against the per-segment geometry (independent of the implementation's formulas)
+    _assert_parts_match(t, p, pos, neg)
+
+
+def test_parts_split_exactly_on_a_seeded_signal() -> None:
+    """Many sign changes (a zero-mean random walk), uneven steps."""
+    rng = np.random.default_rng(12)
+    p = np.cumsum(rng.normal(0.0, 1.0, 2001))
+    p -= p.mean()
+    t = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, p.size))
+    pos, neg = trapezoid_parts(t, p)
+    assert int(np.count_nonzero(p[:-1] * p[1:] < 0)) > 20  # the crossing branch is exercised
+    _assert_parts_match(t, p, pos, neg)
