@@ -107,6 +107,7 @@ class FakeStack:
         self.journal: list[str] = []
         self.nodes: dict[str, FakeNode] = {}
         self.extra: list[Any] = []
+        self.published = [0]  # messages the fake publisher has sent
         self.executor = MultiThreadedExecutor(num_threads=2, context=context)
 
     def add(self, name: str) -> FakeNode:
@@ -121,7 +122,7 @@ class FakeStack:
 
         node = rclpy.create_node("fake_publisher", context=self.context)
         pub = node.create_publisher(GaitPhase, topics.GAIT_PHASE, STATE_QOS)
-        count = [0]
+        count = self.published
 
         def tick() -> None:
             msg = GaitPhase(seq=count[0], tick=count[0], phase=GaitPhase.PHASE_SWING)

@@ -90,7 +90,6 @@ def test_to_yaml_scalar() -> None:
 
 
 def test_real_message_class() -> None:
-    pytest.importorskip("sensor_msgs.msg")
     from sensor_msgs.msg import JointState
 
     msg = JointState(name=["ankle", "toe"], position=[0.1, 0.2])
@@ -103,7 +102,6 @@ def test_real_message_class() -> None:
 
 
 def test_single_byte_field_is_a_number() -> None:
-    pytest.importorskip("diagnostic_msgs.msg")
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
     msg = DiagnosticArray(status=[DiagnosticStatus(level=DiagnosticStatus.ERROR, name="loop")])

@@ -12,31 +12,28 @@ import time
 from typing import Any
 
 import pytest
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
+from rclpy.node import Node
+from rclpy.parameter import Parameter
 
+from exo_pantoe_control.common import topics
+from exo_pantoe_control.common.qos import DIAGNOSTICS_QOS, STATE_QOS
 from exo_pantoe_control.gait_phase import cli
 from exo_pantoe_control.gait_phase.detector import GaitPhaseDetector
+from exo_pantoe_control.gait_phase.node import GaitPhaseDetectorNode
 from exo_pantoe_control.gait_phase.params import DetectorParams
+from exo_pantoe_msgs.msg import FootSensors, GaitPhase, SeaState
 from tests.rosutil import wait_for
 
 from . import synthetic as syn
 from .bagmaker import stamp_of, via_stamp
 
 pytestmark = pytest.mark.ros
-
-rclpy = pytest.importorskip("rclpy")
-
-from builtin_interfaces.msg import Time  # noqa: E402
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.lifecycle import TransitionCallbackReturn  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-
-from exo_pantoe_control.common import topics  # noqa: E402
-from exo_pantoe_control.common.qos import DIAGNOSTICS_QOS, STATE_QOS  # noqa: E402
-from exo_pantoe_control.gait_phase.node import GaitPhaseDetectorNode  # noqa: E402
-from exo_pantoe_msgs.msg import FootSensors, GaitPhase, SeaState  # noqa: E402
 
 OK = TransitionCallbackReturn.SUCCESS
 

@@ -8,13 +8,12 @@ import math
 import pytest
 
 from exo_pantoe_control.device import DEVICE
+from exo_pantoe_control.hardware import convert
 from exo_pantoe_control.hardware.core import HalCommand, HalCore
 
 from .hal_fakes import ScriptedBackend
 
 pytestmark = pytest.mark.ros
-
-convert = pytest.importorskip("exo_pantoe_control.hardware.convert")
 
 
 def samples(tick: int = 1234):

@@ -9,32 +9,29 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.srv import ChangeState
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
 
+from exo_pantoe_control.common import topics
+from exo_pantoe_control.common.qos import COMMAND_QOS, LATCHED_QOS, STATE_QOS
+from exo_pantoe_control.hardware.node import HardwareNode
 from exo_pantoe_control.safety import Status
+from exo_pantoe_msgs.msg import MotorCommand, SeaState
 from tests.rosutil import wait_for
 
 from .hal_fakes import ScriptedBackend
 
 pytestmark = pytest.mark.ros
-
-rclpy = pytest.importorskip("rclpy")
-
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from lifecycle_msgs.msg import State, Transition  # noqa: E402
-from lifecycle_msgs.srv import ChangeState  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.lifecycle import TransitionCallbackReturn  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from std_msgs.msg import Bool  # noqa: E402
-from std_srvs.srv import Trigger  # noqa: E402
-
-from exo_pantoe_control.common import topics  # noqa: E402
-from exo_pantoe_control.common.qos import COMMAND_QOS, LATCHED_QOS, STATE_QOS  # noqa: E402
-from exo_pantoe_control.hardware.node import HardwareNode  # noqa: E402
-from exo_pantoe_msgs.msg import MotorCommand, SeaState  # noqa: E402
 
 OK = TransitionCallbackReturn.SUCCESS
 FAIL = TransitionCallbackReturn.FAILURE

@@ -10,15 +10,15 @@ from typing import Any
 
 import numpy as np
 import pytest
+import rclpy.serialization as rclpy_serialization
 from hypothesis import given
 from hypothesis import strategies as st
 
-rclpy_serialization = pytest.importorskip("rclpy.serialization")
-from exo_pantoe_control.hardware import convert  # noqa: E402
-from exo_pantoe_control.hardware.backend import GroundTruth  # noqa: E402
-from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples  # noqa: E402
-from exo_pantoe_control.hardware.wire import FixedCodec, JointStateCodec, decode  # noqa: E402
-from exo_pantoe_msgs.msg import GaitPhase  # noqa: E402
+from exo_pantoe_control.hardware import convert
+from exo_pantoe_control.hardware.backend import GroundTruth
+from exo_pantoe_control.hardware.samples import FootSample, JointSample, TickSamples
+from exo_pantoe_control.hardware.wire import FixedCodec, JointStateCodec, decode
+from exo_pantoe_msgs.msg import GaitPhase
 
 serialize = rclpy_serialization.serialize_message
 floats = st.floats(allow_nan=True, allow_infinity=True, width=64)

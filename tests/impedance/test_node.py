@@ -8,24 +8,21 @@ from collections.abc import Iterator
 from typing import Any
 
 import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
+from rclpy.node import Node
+from rclpy.parameter import Parameter
 
+from exo_pantoe_control.common import topics
+from exo_pantoe_control.common.qos import COMMAND_QOS, STATE_QOS
+from exo_pantoe_control.gait_phase.events import Phase
+from exo_pantoe_control.impedance.node import ImpedanceControllerNode
+from exo_pantoe_msgs.msg import ControllerState, GaitPhase, MotorCommand, SeaState
 from tests.rosutil import wait_for
 
 pytestmark = pytest.mark.ros
-
-rclpy = pytest.importorskip("rclpy")
-
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.lifecycle import TransitionCallbackReturn  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-
-from exo_pantoe_control.common import topics  # noqa: E402
-from exo_pantoe_control.common.qos import COMMAND_QOS, STATE_QOS  # noqa: E402
-from exo_pantoe_control.gait_phase.events import Phase  # noqa: E402
-from exo_pantoe_control.impedance.node import ImpedanceControllerNode  # noqa: E402
-from exo_pantoe_msgs.msg import ControllerState, GaitPhase, MotorCommand, SeaState  # noqa: E402
 
 OK = TransitionCallbackReturn.SUCCESS
 

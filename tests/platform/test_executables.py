@@ -106,7 +106,8 @@ def test_node_stops_on_signal_with_status_0(exe: str, sig: signal.Signals) -> No
     try:
         _wait_up(proc, name)
         proc.send_signal(sig)
-        _, err = proc.communicate(timeout=2.0)
+        # Generous: the claim is "exits 0 without a traceback", not a shutdown time (shared VM).
+        _, err = proc.communicate(timeout=20.0)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)

@@ -7,15 +7,15 @@ import time
 from typing import Any
 
 import pytest
+import rclpy
+from rclpy.serialization import deserialize_message, serialize_message
 
-rclpy = pytest.importorskip("rclpy")
-from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
-
-from exo_pantoe_control.common.qos import STATE_QOS  # noqa: E402
-from exo_pantoe_control.gait_phase.events import Event, Phase  # noqa: E402
-from exo_pantoe_msgs import msg as m  # noqa: E402
+from exo_pantoe_control.common.qos import STATE_QOS
+from exo_pantoe_control.gait_phase.events import Event, Phase
+from exo_pantoe_msgs import msg as m
 
 pytestmark = pytest.mark.ros
+
 
 MESSAGE_TYPES = [
     m.SeaState,

@@ -65,7 +65,7 @@ def test_clock_mode_parse() -> None:
 
 @pytest.mark.ros
 def test_live_change_refused_with_field_name() -> None:
-    rclpy = pytest.importorskip("rclpy")
+    import rclpy
     from rclpy.parameter import Parameter
 
     from exo_pantoe_control.common.params import declare, install_validation, values
