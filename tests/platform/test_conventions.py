@@ -1,4 +1,6 @@
-"""docs/conventions.md, checked end to end on the reference bag (HAL -> recorder -> rosbags).
+"""docs/conventions.md, checked end to end on recordings read back with rosbags: the committed
+reference bag (what other tools and the docs use) and a bag the current code records now (fast
+mode, same HAL conversion and packing as the nodes), so a sign regression fails here too.
 
 The plant-side half of the chain (+ current -> + motor angle -> spring extends when the joint
 is held) is tests/sim/test_backend.py::test_sign_chain_from_current_to_joint_motion; the
@@ -8,6 +10,7 @@ published-table conversion is tests/impedance/test_conversion.py.
 from __future__ import annotations
 
 import math
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -18,11 +21,27 @@ ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "bags" / "reference" / "active_toe_seed1"
 
 
-@pytest.fixture(scope="module")
-def states() -> dict[str, list[Any]]:
+def _fresh_bag(out: Path) -> Path:
+    proc = subprocess.run(
+        ["exo-pantoe-run", "--fast", "--strides", "2", "--no-analysis", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    bag = [ln[5:] for ln in proc.stdout.splitlines() if ln.startswith("bag: ")]
+    assert proc.returncode == 0 and bag, proc.stdout + proc.stderr
+    return Path(bag[0])
+
+
+@pytest.fixture(scope="module", params=["reference", "recorded_now"])
+def states(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> dict[str, list[Any]]:
+    bag = BAG if request.param == "reference" else _fresh_bag(tmp_path_factory.mktemp("fresh"))
     out: dict[str, list[Any]] = {}
     wanted = {"/exo/ankle/sea_state", "/exo/toe/sea_state", "/exo/sim/ground_truth"}
-    with AnyReader([BAG]) as reader:
+    with AnyReader([bag]) as reader:
         conns = [c for c in reader.connections if c.topic in wanted]
         for conn, _t, raw in reader.messages(connections=conns):
             out.setdefault(conn.topic, []).append(reader.deserialize(raw, conn.msgtype))
