@@ -198,20 +198,45 @@ def test_sign_chain_from_current_to_joint_motion(name: str) -> None:
 
 
 def test_bus_readings_carry_the_battery_energy() -> None:
-    """What the analysis integrates from a bag (bus voltage x bus current x dt) is the plant's
-    battery term, driver loss included; winding voltage never exceeds what the bus allows."""
+    """What the analysis integrates from a bag (bus voltage x bus current x dt) is the energy
+    the battery delivers: per tick the winding's (R i^2 + k_M i w, + L i^2 / 2 as the current
+    changes) plus the driver's loss (2 R_on i^2 + f_pwm t_sw V_bus |i| + P_q), recomputed here
+    from the device constants, the commanded current and the rotor's motion (its true angle
+    before and after each write), not from the plant's books. Winding voltage never exceeds
+    what the bus allows."""
     b = SimBackend()
     b.configure({"seed": 9})
     from_readings = {"ankle": 0.0, "toe": 0.0}
-    from_plant = {"ankle": 0.0, "toe": 0.0}
+    from_physics = {"ankle": 0.0, "toe": 0.0}
+    parts = {"ankle": [0.0, 0.0, 0.0], "toe": [0.0, 0.0, 0.0]}  # copper, driver, air gap
+    i_last = {"ankle": 0.0, "toe": 0.0}
     for n in range(600):
-        b.write({"ankle": JointCommand(-4.0 * math.sin(0.01 * n)), "toe": JointCommand(0.8)}, DT)
+        currents = {"ankle": -4.0 * math.sin(0.01 * n), "toe": 0.8}
+        angle0 = {name: b.plant(name).motor_angle for name in currents}
+        b.write({name: JointCommand(i) for name, i in currents.items()}, DT)
         fb = b.read()
-        for name in from_readings:
+        for name, i in currents.items():
             r = fb.joints[name]
             from_readings[name] += r.bus_voltage * r.bus_current * DT
-            from_plant[name] += b.plant(name).last_energy.battery
             assert abs(r.motor_voltage) <= r.bus_voltage
+            plant = b.plant(name)
+            # inside the voltage limit (else the winding current is not the command)
+            assert plant.last_mean_current == pytest.approx(i, rel=1e-9, abs=1e-12)
+            m, d = plant.joint.motor, plant.joint.driver
+            copper = m.resistance * i * i * DT
+            driver = (
+                2.0 * d.on_resistance * i * i
+                + d.pwm_frequency * d.switching_time * d.bus_voltage * abs(i)
+                + d.quiescent_power
+            ) * DT
+            airgap = m.torque_constant * i * (plant.motor_angle - angle0[name])
+            inductance = 0.5 * m.inductance * (i * i - i_last[name] ** 2)
+            from_physics[name] += copper + driver + airgap + inductance
+            for k, v in enumerate((copper, driver, airgap)):
+                parts[name][k] += abs(v)
+            i_last[name] = i
     for name, energy in from_readings.items():
-        assert energy == pytest.approx(from_plant[name], rel=1e-9)
-        assert from_plant[name] > 0.0
+        assert energy == pytest.approx(from_physics[name], rel=1e-9)
+        assert energy > 0.0
+        # every term matters at well above the tolerance (a missing one would show)
+        assert min(parts[name]) > 1e-3 * energy, (name, parts[name])
