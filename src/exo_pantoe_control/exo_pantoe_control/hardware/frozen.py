@@ -36,6 +36,7 @@ class FrozenBackend:
         self.freeze_after = 1.0
         self._frozen: Feedback | None = None
         self._last: Feedback | None = None
+        self._closed = False
 
     def configure(self, params: Mapping[str, Any]) -> None:
         inner_name = params.get("inner", "sim")
@@ -61,6 +62,7 @@ class FrozenBackend:
         self.inner = inner
         self.freeze_after = float(freeze_after)
         self._frozen = None
+        self._closed = False
         self._last = inner.read()
 
     def read(self) -> Feedback:
@@ -82,10 +84,14 @@ class FrozenBackend:
         inner.write(commands, dt)
 
     def close(self) -> None:
+        """Close the inner backend. Idempotent; configure() again to reuse it."""
+        self._closed = True
         if self.inner is not None:
             self.inner.close()
 
     def _require(self) -> Backend:
         if self.inner is None:
             raise BackendError("frozen backend: configure() must be called first")
+        if self._closed:  # the frozen feedback is cached here: the inner cannot refuse it
+            raise BackendError("frozen backend: closed; configure() again to reuse it")
         return self.inner
