@@ -100,14 +100,21 @@ def test_cycle_percent_rises_through_the_stride():
     walk = syn.walk(strides=6, noise_bw=0.005)
     _, outs, _ = run(walk.samples)
     known = [o for o in outs if o.phase is not Phase.UNKNOWN]
+    assert len(known) > 0.9 * len(outs)  # UNKNOWN only until the first heel strike
     assert all(0.0 <= o.cycle_percent <= 100.0 for o in known)
     late = [o for o in known if o.stride_count >= 3]
+    compared = 0
     for a, b in itertools.pairwise(late):
         if b.stride_count == a.stride_count:
             assert b.cycle_percent >= a.cycle_percent
+            compared += 1
+    assert compared > len(late) // 2  # most of three strides compared, not a few samples
     at_to = [o.cycle_percent for o in late if o.event_now is Event.TO]
+    assert len(at_to) >= 3  # toe-off of strides 3, 4 and 5 at least
     assert all(55.0 < c < 65.0 for c in at_to)
-    assert all(math.isnan(o.cycle_percent) for o in outs if o.phase is Phase.UNKNOWN)
+    unknown = [o for o in outs if o.phase is Phase.UNKNOWN]
+    assert unknown  # the walk starts before a heel strike has been seen
+    assert all(math.isnan(o.cycle_percent) for o in unknown)
 
 
 def _walk_with(mutate, index_from, index_to):

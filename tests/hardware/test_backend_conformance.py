@@ -123,9 +123,19 @@ def test_out_of_range_parameter_names_field_and_range(name: str) -> None:
 
 
 def test_close_is_idempotent(name: str) -> None:
+    """close() twice is fine; a closed backend refuses to read or write (BackendError) rather
+    than hand out feedback of released hardware. Written past the frozen backend's
+    freeze_after (20 ms) first, so that its frozen state is closed too."""
     backend = _configured(name)
+    for _ in range(30):
+        backend.write(OPEN, DT)
+    backend.read()
     backend.close()
     backend.close()
+    with pytest.raises(BackendError, match="closed"):
+        backend.read()
+    with pytest.raises(BackendError, match="closed"):
+        backend.write(OPEN, DT)
 
 
 def test_open_circuit_gives_about_zero_current(name: str) -> None:

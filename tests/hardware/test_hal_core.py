@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from pathlib import Path
 
@@ -13,7 +14,7 @@ from exo_pantoe_control.device import DEVICE
 from exo_pantoe_control.hardware.calibration import Calibration
 from exo_pantoe_control.hardware.core import HalCommand, HalCore
 from exo_pantoe_control.hardware.errors import CalibrationError, HalError
-from exo_pantoe_control.safety import Status
+from exo_pantoe_control.safety import LATCHED_FAULTS, ResetRefusedError, Status
 
 from .hal_fakes import ScriptedBackend
 
@@ -74,14 +75,37 @@ def test_current_reaches_backend_only_when_active() -> None:
 
 
 def test_sample_derives_through_the_device() -> None:
+    """Expected values from the backend's truth (the motor angle it holds, the current it
+    measures) through the device's own functions, not from the sample's outputs."""
     c = core()
-    assert isinstance(c.backend, ScriptedBackend)
-    c.backend.set_joint_angle("ankle", math.radians(10.0))
+    backend = c.backend
+    assert isinstance(backend, ScriptedBackend)
+    ankle = DEVICE.joint("ankle")
+    pose = math.radians(10.0)
+    backend.set_joint_angle("ankle", pose)  # spring at rest
+    motor = backend.motor_angle["ankle"]
+    quantum = 2 * math.pi / ankle.counts_per_rev  # the encoder's resolution
     s = c.sample().joints["ankle"]
-    assert s.joint_angle == pytest.approx(math.radians(10.0), abs=1e-3)
-    expected = DEVICE.joint("ankle").derive(s.motor_angle, s.motor_velocity, s.spring_deflection, 0)
-    assert s.moment_arm == expected.moment_arm
-    assert s.joint_torque == pytest.approx(s.moment_arm * s.spring_force)
+    assert s.motor_angle == pytest.approx(motor, abs=quantum)
+    assert s.joint_angle == pytest.approx(pose, abs=1e-3)
+    assert s.moment_arm == pytest.approx(ankle.moment_arm(pose, motor), rel=1e-3)
+    # docs/conventions.md: + spring tension on the ankle makes dorsiflexing (-) torque.
+    assert s.moment_arm < 0.0
+    assert s.spring_force == 0.0
+    # 1.5 A measured: the spring carries the screw force F = 2 pi eta k_M i / lead (~80 N).
+    backend.current["ankle"] = 1.5
+    force = 2 * math.pi * ankle.screw_efficiency_forward * ankle.motor.torque_constant * 1.5
+    force /= ankle.lead
+    s = c.sample().joints["ankle"]
+    assert s.spring_deflection == pytest.approx(force / ankle.spring_stiffness)
+    assert s.spring_force == pytest.approx(force)
+    angle = ankle.joint_angle(motor, force / ankle.spring_stiffness)  # the spring stretched
+    assert angle > pose + math.radians(1.0)
+    assert s.joint_angle == pytest.approx(angle, abs=1e-3)
+    arm = ankle.moment_arm(angle, motor)
+    assert s.moment_arm == pytest.approx(arm, rel=1e-3)
+    assert s.joint_torque == pytest.approx(arm * force, rel=1e-3)
+    assert s.joint_torque < 0.0
     assert s.status & Status.NOT_CALIBRATED
 
 
@@ -190,23 +214,58 @@ def test_transient_bits_show_on_the_next_sample_only() -> None:
     assert c.safety.counters("ankle")["rejected_commands"] == 1
 
 
-@given(st.lists(st.tuples(st.floats(-100, 100), st.floats(-20.0, 35.0)), max_size=60))
-def test_random_commands_never_exceed_limits_through_the_core(stream: list) -> None:
+# Mostly plausible set-points (clipped to the 8 A peak, never rejected), one in ten garbage
+# beyond reject_current (16 A): rejected, the joint open this tick. The integer comes first so
+# that hypothesis's simplest draw (0) is a plausible current.
+_plausible_current = st.floats(-12.0, 12.0)
+_garbage_current = st.tuples(st.floats(16.5, 100.0), st.sampled_from([-1.0, 1.0])).map(
+    lambda mag_sign: mag_sign[0] * mag_sign[1]
+)
+_current = st.integers(0, 9).flatmap(lambda k: _garbage_current if k == 9 else _plausible_current)
+
+
+@given(
+    st.floats(-18.0, 29.0),  # start: every ROM edge (-16 / +27 deg, 1 deg margin) is reachable
+    _plausible_current,  # the first tick's set-point: every example applies some current
+    st.lists(st.tuples(_current, st.floats(-0.4, 0.4)), min_size=20, max_size=60),
+)
+def test_random_commands_never_exceed_limits_through_the_core(
+    start_deg: float, first: float, stream: list[tuple[float, float]]
+) -> None:
+    """Random set-points against a joint that walks through its range: whatever reaches the
+    backend is within the peak current and never drives further past a ROM end.
+
+    The joint moves at most 0.4 deg per 1 ms tick (7 rad/s, inside the 8 rad/s velocity limit),
+    with the motor velocity the move implies. Current steps still make the derived joint
+    velocity exceed the limit (the spring deflection follows the current) and latch
+    FAULT_LIMIT; the test resets the latch as soon as the safety layer allows, like an operator
+    would, so that most ticks apply a current."""
     c = core()
     backend = c.backend
     assert isinstance(backend, ScriptedBackend)
+    lim = c.safety.limits("ankle")
+    angle_deg = start_deg
+    backend.set_joint_angle("ankle", math.radians(angle_deg))
     c.sample()
     c.activate()
-    lim = c.safety.limits("ankle")
-    for current, angle_deg in stream:
+    applied_ticks = 0
+    for current, step_deg in [(first, 0.0), *stream]:
+        before = backend.motor_angle["ankle"]
+        angle_deg = min(29.0, max(-18.0, angle_deg + step_deg))
         backend.set_joint_angle("ankle", math.radians(angle_deg))
+        backend.velocity["ankle"] = (backend.motor_angle["ankle"] - before) / c.dt
+        if c.safety.status("ankle") & LATCHED_FAULTS:
+            with contextlib.suppress(ResetRefusedError):  # refused while the cause persists
+                c.reset_fault()
         s = c.sample().joints["ankle"]
         c.step({"ankle": HalCommand(CUR, current, c.tick), "toe": HalCommand(OFF, 0.0, c.tick)})
         applied = c.applied["ankle"].current
         if applied is None:
             continue
+        applied_ticks += 1
         assert abs(applied) <= lim.peak_current
         if s.joint_angle >= lim.angle_max - lim.rom_margin:
             assert applied * s.moment_arm <= 0.0
         if s.joint_angle <= lim.angle_min + lim.rom_margin:
             assert applied * s.moment_arm >= 0.0
+    assert applied_ticks > 0

@@ -47,15 +47,25 @@ def test_backdriven_feedforward_uses_backward_efficiency() -> None:
 
 def test_current_limited_by_hal_limit_and_integrator_held() -> None:
     loop = ForceLoop(GAINS, TR)
+    first = loop.update(1e4, 0.0, 0.0, 0.001, current_limit=2.0)
+    # Clipped from the first tick on, so nothing was integrated even then.
+    assert first.saturated
+    assert first.i_term == 0.0
     for _ in range(2000):  # 2 s of an unreachable force error
         terms = loop.update(1e4, 0.0, 0.0, 0.001, current_limit=2.0)
     assert terms.current == 2.0
     assert terms.saturated
-    # Conditional integration: the integrator did not wind up to its bound while clipped.
-    assert terms.i_term < GAINS.integrator_limit
+    # Conditional integration: the integrator did not grow at all while clipped (ki e dt is
+    # 10 A per tick here: unheld, it would sit at integrator_limit = 1 A).
+    assert terms.i_term == first.i_term
     # Once the error reverses, the output leaves the limit at once (no windup to unwind).
     terms = loop.update(0.0, 200.0, 0.0, 0.001, current_limit=2.0)
     assert terms.current < 2.0
+    # With no error left, the current goes to ~0 once the derivative kick of the step has
+    # decayed (filter time constant ~1 ms); a wound-up integrator would hold ~1 A.
+    for _ in range(50):
+        terms = loop.update(0.0, 0.0, 0.0, 0.001, current_limit=2.0)
+    assert abs(terms.current) < 0.05
 
 
 def test_integrator_bounded() -> None:

@@ -9,6 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from exo_pantoe_control.safety import (
+    LATCHED_FAULTS,
     MODE_CURRENT,
     MODE_DISABLED,
     CommandRequest,
@@ -225,39 +226,60 @@ def test_rom_rule_looks_ahead_at_the_present_speed() -> None:
     assert s.apply("ankle", cmd(-1.0, 0.0), moving, 0.0, DT).command.current == -1.0
 
 
+# Most requests answer a sample inside the command timeout (fresh enough to be applied), a few
+# one older than it (the watchdog latches) or from the future (rejected).
+_answered = st.integers(0, 9).flatmap(
+    lambda k: st.floats(-0.01, 0.01) if k == 9 else st.floats(-TIMEOUT, 0.0)
+)
+# Mostly current mode (a few DISABLED, one in ten the invalid mode 3), mostly a finite current
+# (one in ten any float: NaN, inf, beyond reject_current).
+_mode = st.integers(0, 9).map(lambda k: 3 if k == 9 else MODE_DISABLED if k >= 7 else MODE_CURRENT)
+_current = st.integers(0, 9).flatmap(
+    lambda k: st.floats(allow_nan=True, allow_infinity=True) if k == 9 else st.floats(-50, 50)
+)
 request = st.one_of(
     st.none(),
-    st.builds(
-        CommandRequest,
-        mode=st.sampled_from([MODE_DISABLED, MODE_CURRENT, 3]),
-        current=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(-50, 50)),
-        answered_time=st.floats(-0.01, 0.01),
-    ),
+    st.builds(CommandRequest, mode=_mode, current=_current, answered_time=_answered),
 )
 
 
 @given(
-    st.lists(st.tuples(request, st.floats(-1.0, 1.0), st.sampled_from([-0.05, 0.05])), max_size=200)
+    st.floats(-40, 40),  # the first request: fresh, within reject_current: current flows
+    st.lists(
+        st.tuples(request, st.floats(-1.0, 1.0), st.sampled_from([-0.05, 0.05])),
+        min_size=10,
+        max_size=200,
+    ),
 )
-def test_random_streams_never_exceed_current_or_push_past_rom(stream: list) -> None:
+def test_random_streams_never_exceed_current_or_push_past_rom(
+    first: float, stream: list[tuple[CommandRequest | None, float, float]]
+) -> None:
+    """Whatever the requests and the feedback, the set-point is finite, within the (derated)
+    limit, and never drives further past a ROM end. A latched fault is reset as soon as the
+    layer allows it (as an operator would), so that most ticks test the applied current."""
     s = layer()
     s.enable(0.0)
     lim = s.limits("ankle")
-    for k, (req, angle, arm) in enumerate(stream):
+    applied = 0
+    for k, (req, angle, arm) in enumerate([(cmd(first, 0.0), 0.0, 0.05), *stream]):
         t = k * DT
         shifted = None
         if req is not None:
             shifted = CommandRequest(req.mode, req.current, t + req.answered_time)
+        if s.status("ankle") & LATCHED_FAULTS and not s.causes(t):
+            s.reset(t)
         out = s.apply("ankle", shifted, fb(angle=angle, arm=arm), t, DT)
         i = out.command.current
         if i is None:
             continue
+        applied += 1
         assert math.isfinite(i)
         assert abs(i) <= out.current_limit <= lim.peak_current
         if angle >= lim.angle_max - lim.rom_margin:
             assert i * arm <= 0.0
         if angle <= lim.angle_min + lim.rom_margin:
             assert i * arm >= 0.0
+    assert applied > 0
 
 
 @given(st.lists(st.floats(-50, 50), min_size=1, max_size=400), st.sampled_from([-0.05, 0.05]))

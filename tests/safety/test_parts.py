@@ -37,14 +37,27 @@ def test_watchdog_refuses_bad_timeout() -> None:
 
 
 def test_estop_latches_and_reset_needs_topic_clear() -> None:
+    """EStop names the cause that refuses a reset (SafetyLayer.reset asks `cause()` before it
+    calls `reset()`; test_layer covers the refusal end to end)."""
     e = EStop()
-    e.set_input(True)
-    e.set_input(False)
-    assert e.latched  # releasing the button does not clear the latch
+    assert not e.latched
     assert e.cause() is None
     e.set_input(True)
-    assert e.cause() is not None
+    assert e.latched
+    assert e.reason == "e-stop topic"
+    assert e.cause() == "e-stop topic still holds true"  # a reset now would be refused
+    e.set_input(True)  # the topic repeating true: still one trigger
     assert e.count == 1
+    e.set_input(False)
+    assert e.latched  # releasing the button does not clear the latch
+    assert e.cause() is None  # ...but now a reset is allowed
+    e.reset()
+    assert not e.latched
+    assert e.reason == ""
+    assert e.cause() is None
+    e.set_input(True)  # a new press latches again and counts
+    assert e.latched
+    assert e.count == 2
 
 
 def test_thermal_heats_towards_steady_state() -> None:
