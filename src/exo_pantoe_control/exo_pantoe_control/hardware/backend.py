@@ -124,7 +124,8 @@ class Backend(Protocol):
         """Hold these set-points; a simulator advances by dt [s] (> 0)."""
 
     def close(self) -> None:
-        """Release the hardware (open circuit). Idempotent."""
+        """Release the hardware (open circuit). Idempotent. After it, read() and write()
+        raise BackendError until configure() is called again (no stale feedback)."""
 
 
 def available_backends() -> list[str]:
