@@ -176,9 +176,11 @@ def _assert_parts_match(t: np.ndarray, p: np.ndarray, pos: np.ndarray, neg: np.n
     (relative to the part itself is not reachable: a sliver triangle next to a zero near one end
     loses digits in 1 - a / (a - b), e.g. 109 -> -0.0039 is 1.5e-12 off)."""
     ref_pos, ref_neg = _parts_by_hand(t.tolist(), p.tolist())
-    scale = np.diff(t) * (np.abs(p[:-1]) + np.abs(p[1:]))
-    assert np.all(np.abs(pos - np.asarray(ref_pos)) <= 1e-12 * scale), (pos, ref_pos)
-    assert np.all(np.abs(neg - np.asarray(ref_neg)) <= 1e-12 * scale), (neg, ref_neg)
+    # Plus the smallest normal double: in the subnormal range (hypothesis finds ~1e-312 powers)
+    # the last bits are not representable and 1e-12 of the scale underflows to zero.
+    tol = 1e-12 * np.diff(t) * (np.abs(p[:-1]) + np.abs(p[1:])) + np.finfo(float).tiny
+    assert np.all(np.abs(pos - np.asarray(ref_pos)) <= tol), (pos, ref_pos)
+    assert np.all(np.abs(neg - np.asarray(ref_neg)) <= tol), (neg, ref_neg)
 
 
 def test_parts_by_hand_on_a_worked_example() -> None:
