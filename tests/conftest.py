@@ -10,6 +10,8 @@ from hypothesis import settings
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
 
-settings.register_profile("ci", max_examples=200, deadline=None)
+# CI derandomized: the same 200 examples every run, so a CI result is reproducible and a red run
+# is a change's doing, not a new random draw; local runs (dev) keep exploring fresh examples.
+settings.register_profile("ci", max_examples=200, deadline=None, derandomize=True)
 settings.register_profile("dev", max_examples=50, deadline=None)
 settings.load_profile("ci" if os.environ.get("CI") else "dev")
