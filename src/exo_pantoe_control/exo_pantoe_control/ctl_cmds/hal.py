@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -33,9 +34,14 @@ def trigger(s: Session, service: str) -> str:
     return str(resp.message)
 
 
+# At least this long for the HAL's next /diagnostics: one period at its slowest allowed rate
+# (diagnostics_rate_hz >= 1) plus the new subscription's discovery, whatever --timeout says.
+DIAGNOSTICS_WAIT = 3.0  # [s]
+
+
 def hal_faults_now(s: Session) -> str | None:
     """The HAL's latched faults as its next /diagnostics names them ('' for none), or None
-    when it publishes none within the session's timeout."""
+    when it publishes none within max(--timeout, DIAGNOSTICS_WAIT)."""
     status = HalStatus()
     sub = s.node.create_subscription(
         DiagnosticArray,
@@ -44,15 +50,13 @@ def hal_faults_now(s: Session) -> str | None:
         DIAGNOSTICS_QOS,
     )
 
-    def reported() -> bool:
-        s.spin_once(0.05)
-        return status.seen
-
+    deadline = time.monotonic() + max(s.timeout, DIAGNOSTICS_WAIT)
     try:
-        seen = s.wait_for(reported)
+        while not status.seen and time.monotonic() < deadline:
+            s.spin_once(0.05)
     finally:
         s.node.destroy_subscription(sub)
-    return status.fault if seen else None
+    return status.fault if status.seen else None
 
 
 def outcome_of_lost_answer(command: str, service: str, fault: str | None, lost: str) -> str:
