@@ -159,9 +159,9 @@ _KILL_RATE_HZ = 100.0
 _KILL_WATCHDOG_TICKS = 8
 
 
-def _walk_and_kill_the_ankle_controller(out: Path) -> tuple[int, str]:
+def _walk_and_kill_the_ankle_controller(out: Path) -> tuple[int, str] | None:
     """A realtime run whose ankle controller is SIGKILLed once a stride is walked: the run's
-    exit status and stderr."""
+    exit status and stderr; None when the watchdog (a machine stall) ended it before that."""
     scenario = out / "rt.yaml"
     scenario.write_text(
         "name: rt_kill\nclock: realtime\nnodes: [hardware_node, gait_phase_detector, "
@@ -176,11 +176,16 @@ def _walk_and_kill_the_ankle_controller(out: Path) -> tuple[int, str]:
         victim = None
         assert proc.stderr is not None
         # Wait until it walks: the progress bar (one line per stride off a terminal).
+        seen: list[str] = []
         for line in proc.stderr:
+            seen.append(line)
             if " 1/20 strides" in line:
                 break
         else:
-            raise AssertionError(f"run ended before walking a stride: {proc.communicate()}")
+            proc.wait()
+            if "FAULT_WATCHDOG" in "".join(seen):
+                return None
+            raise AssertionError(f"run ended before walking a stride: {''.join(seen)}")
         for line in _leftover_nodes(str(out)):
             if "ankle_controller" in line and "--params-file" in line:
                 victim = int(line.split()[0])
@@ -199,13 +204,17 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
     # in realtime it keeps ticking, so the bag shows what the watchdog does to the current.
     # 100 Hz with an 8-tick watchdog: slow enough for the loaded 2-core test machine to keep
     # up in realtime. Its hypervisor still stalls every process at times for up to ~110 ms;
-    # a stall before the kill trips the watchdog legitimately (the first trip is then before
-    # the controller's last answer), and such a run says nothing of the kill: it is run again.
-    for attempt in range(3):
+    # a stall before the kill trips the watchdog legitimately (the run ends before its first
+    # stride, or its first trip precedes the controller's last answer), and such a run says
+    # nothing of the kill: it is run again.
+    for attempt in range(4):
         out = tmp_path / f"attempt{attempt}"
         out.mkdir()
-        returncode, err = _walk_and_kill_the_ankle_controller(out)
+        walked = _walk_and_kill_the_ankle_controller(out)
         assert _leftover_nodes(str(out)) == [], "node processes left behind"
+        if walked is None:
+            continue  # stalled before the first stride: nothing to kill yet
+        returncode, err = walked
         bag = next(p for p in out.iterdir() if p.is_dir() and p.name.startswith("rt_kill"))
         states = read_msgs(bag, ["/exo/ankle/sea_state", "/exo/ankle/motor_command"])
         samples = states["/exo/ankle/sea_state"]
@@ -215,7 +224,7 @@ def test_killed_controller_zeroes_current_and_fails_the_run(tmp_path: Path) -> N
         if not tripped or tripped[0] > last_answered:
             break
     else:
-        raise AssertionError("the watchdog tripped before the kill in all three runs")
+        raise AssertionError("the watchdog tripped before the kill in all four runs")
     assert returncode != 0
     # The cause, whether the orchestrator saw the death or the watchdog's trip first.
     assert err.startswith("exo-pantoe-run: FAILED: ankle_controller: exited with status -9"), err
