@@ -12,7 +12,7 @@ from rclpy.node import Node
 
 from ..common import topics
 from ..common.lifecycle import GOAL_STATE
-from .errors import OrchestrationError
+from .errors import OrchestrationError, TransitionRefusedError
 
 TRANSITIONS: dict[str, int] = {
     "configure": Transition.TRANSITION_CONFIGURE,
@@ -132,4 +132,4 @@ class LifecycleClient:
             raise OrchestrationError(f"{name}: {transition} failed: {future.exception()}")
         if not future.result().success:
             state = self.get_state(name, timeout)
-            raise OrchestrationError(f"{name}: {transition} refused (node is {state}); see its log")
+            raise TransitionRefusedError(name, transition, state)

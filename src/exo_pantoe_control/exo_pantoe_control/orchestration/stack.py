@@ -25,7 +25,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 from ..common import sched, topics
-from .errors import OrchestrationError
+from .errors import OrchestrationError, TransitionRefusedError
 from .expectations import expected_subscribers, recorded_publishers
 from .hal_status import HalStatus, parse_hal_diagnostics, walked_strides
 from .lifecycle_client import LifecycleClient
@@ -194,11 +194,13 @@ class Stack:
         """`client.transition`; a refusal is quoted with the reasons the node logged."""
         try:
             client.transition(name, transition, timeout=timeout)
-        except OrchestrationError as exc:
+        except TransitionRefusedError as exc:
             why = refusal_reasons(self.procs[name].tail(40), transition)
             if not why:
                 raise
-            raise OrchestrationError(f"{str(exc).removesuffix('; see its log')}: {why}") from exc
+            raise OrchestrationError(
+                f"{exc.node}: {exc.transition} refused (node is {exc.state}): {why}"
+            ) from exc
 
     def _wait_until(self, settled: Callable[[], bool], why_not: Callable[[], str]) -> None:
         """Spin until `settled()`; a dead node or the start-up timeout ends it with an error."""
