@@ -63,11 +63,7 @@ class Scenario:
         data.update({k: v for k, v in changes.items() if v is not None})
         given = ", ".join(f"{k}={v}" for k, v in changes.items() if v is not None)
         where = f"scenario {self.name!r} with {given}"
-        _check_run(where, data["strides"], data["seed"], data["clock"])
-        try:
-            sched.check_priority(data["priority"])
-        except ValueError as exc:
-            raise ScenarioError(f"{where}: {exc}") from exc
+        _check_run(where, data["strides"], data["seed"], data["clock"], data["priority"])
         return Scenario(**data)
 
     def to_dict(self) -> dict[str, Any]:
@@ -142,12 +138,8 @@ def from_mapping(data: Any, source: str = "") -> Scenario:
     strides = get("strides", int, 20)
     seed = get("seed", int, 1)
     clock = get("clock", str, "lockstep")
-    _check_run(where, strides, seed, clock)
     priority = get("priority", int, DEFAULT_PRIORITY)
-    try:
-        sched.check_priority(priority)
-    except ValueError as exc:
-        raise ScenarioError(f"{where}: {exc}") from exc
+    _check_run(where, strides, seed, clock, priority)
     speed = get("speed", float, 1.1)
     _check_speed(where, "speed", speed)
     schedule_raw = get("speed_schedule", list, [])
@@ -199,7 +191,7 @@ def from_mapping(data: Any, source: str = "") -> Scenario:
     )
 
 
-def _check_run(where: str, strides: int, seed: int, clock: str) -> None:
+def _check_run(where: str, strides: int, seed: int, clock: str, priority: int) -> None:
     """The run's own fields, from a file or from the command line."""
     if not 1 <= strides <= MAX_STRIDES:
         raise ScenarioError(
@@ -209,6 +201,10 @@ def _check_run(where: str, strides: int, seed: int, clock: str) -> None:
         raise ScenarioError(f"{where}: seed: {seed} is outside the allowed range [0, {MAX_SEED}]")
     if clock not in CLOCKS:
         raise ScenarioError(f"{where}: clock: {clock!r} is not one of {', '.join(CLOCKS)}")
+    try:
+        sched.check_priority(priority)
+    except ValueError as exc:
+        raise ScenarioError(f"{where}: {exc}") from exc
 
 
 def _check_speed(where: str, key: str, v: float) -> None:
