@@ -231,11 +231,17 @@ class GaitPhaseDetectorNode(ReleasingNode):
         self._diag.publish(arr)
 
 
+def _sec_nanosec(t: float) -> tuple[int, int]:
+    """A time in seconds as the (sec, nanosec) of a header stamp."""
+    sec = math.floor(t)
+    return int(sec), min(round((t - sec) * 1e9), 999_999_999)
+
+
 def _stamp(t: float) -> Any:
     from builtin_interfaces.msg import Time
 
-    sec = math.floor(t)
-    return Time(sec=int(sec), nanosec=min(round((t - sec) * 1e9), 999_999_999))
+    sec, nanosec = _sec_nanosec(t)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 _FOOT_INDEX = {n: i for i, n in enumerate(FixedCodec(FootSensors, "foot").fields)}
@@ -265,10 +271,8 @@ def joint_angle_from_cdr(data: bytes) -> tuple[int, float]:
 
 def pack_phase(out: DetectorOutput, seq: int) -> bytes:
     """`to_msg(out)` with `seq`, packed (byte-identical)."""
-    # `_stamp`'s arithmetic without its builtin_interfaces Time object (~1.5 us a message).
-    t = out.time
-    sec = math.floor(t)
-    nanosec = min(round((t - sec) * 1e9), 999_999_999)
+    # The stamp without a builtin_interfaces Time object (~1.5 us a message).
+    sec, nanosec = _sec_nanosec(out.time)
     values = (
         seq,
         out.tick,
@@ -278,7 +282,7 @@ def pack_phase(out: DetectorOutput, seq: int) -> bytes:
         out.last_event_time,
         out.cycle_percent,
     )
-    return _PHASE_CODEC.pack(int(sec) * 1_000_000_000 + nanosec, values, out.reason)
+    return _PHASE_CODEC.pack(sec * 1_000_000_000 + nanosec, values, out.reason)
 
 
 def to_msg(out: DetectorOutput) -> Any:
