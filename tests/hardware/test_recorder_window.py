@@ -67,7 +67,7 @@ def test_window_never_lets_a_tick_run_more_than_the_window_ahead(
 
 
 def _truth(stride: int, cycle: float) -> GroundTruth:
-    fields: dict[str, Any] = dict.fromkeys(GroundTruth.__dataclass_fields__, 0.0)
+    fields: dict[str, Any] = dict.fromkeys(GroundTruth._fields, 0.0)
     return GroundTruth(**{**fields, "stride": stride, "cycle_percent": cycle})
 
 

@@ -66,6 +66,9 @@ def test_a_stride_on_the_body_senses_its_contact_and_marks_its_events() -> None:
 
 
 def test_the_foot_forces_equal_mujocos_contact_forces_region_by_region() -> None:
+    """The contact sensors' reading against mj_contactForce contact by contact: region forces,
+    and the centre of pressure as a force plate has it (zero pitch moment about its floor
+    point), within 1 mm of the normal-weighted mean of the contact points."""
     backend = _dynamic()
     dyn = backend.dynamic
     m, d = dyn.sim.model, dyn.sim.data
@@ -78,7 +81,8 @@ def test_the_foot_forces_equal_mujocos_contact_forces_region_by_region() -> None
         if k % 40:
             continue
         normal, tangential = np.zeros(3), np.zeros(3)
-        total = moment = 0.0
+        force = np.zeros(3)
+        total = moment = floor_moment = 0.0
         axis = d.xmat[rear].reshape(3, 3)[:, 0]
         for i in range(d.ncon):
             c = d.contact[i]
@@ -97,13 +101,24 @@ def test_the_foot_forces_equal_mujocos_contact_forces_region_by_region() -> None
                 tangential[region] += world[0]
             total += f6[0]
             moment += f6[0] * s
+            force += world
+            floor_moment += c.pos[0] * world[2] - c.pos[2] * world[0]
         feet = dyn.foot_forces.read(d)
         assert np.allclose(feet.normal, normal, rtol=1e-9, atol=1e-9)
         assert np.allclose(feet.tangential, tangential, rtol=1e-9, atol=1e-9)
+        assert feet.vertical == pytest.approx(force[2], abs=1e-9)
+        assert feet.horizontal == pytest.approx(force[0], abs=1e-9)
         if total > 1.0:
-            assert feet.center_of_pressure == pytest.approx(moment / total, abs=1e-9)
+            cop_x = floor_moment / force[2]
+            assert feet.cop_x == pytest.approx(cop_x, abs=1e-9)
+            pos = d.xpos[rear]
+            s_floor = (cop_x - pos[0]) * axis[0] - pos[2] * axis[2] + 0.068
+            assert feet.center_of_pressure == pytest.approx(s_floor, abs=1e-9)
+            assert feet.center_of_pressure == pytest.approx(moment / total, abs=1e-3)
             assert -0.01 < feet.center_of_pressure < 0.28  # on the 265 mm sole
             checked += 1
+        else:
+            assert math.isnan(feet.center_of_pressure)
     assert checked >= 10
 
 
@@ -114,7 +129,7 @@ def test_the_ground_truth_books_the_bodys_energy_and_pose() -> None:
         backend.write({"ankle": JointCommand(0.3), "toe": JointCommand(0.1)}, 1e-3)
         fb = backend.read()
     gt = fb.ground_truth
-    works = {f: getattr(gt, f) for f in gt.__dataclass_fields__ if f.startswith("work_")}
+    works = {f: getattr(gt, f) for f in gt._fields if f.startswith("work_")}
     assert len(works) == 16 and all(math.isfinite(w) for w in works.values())
     flow = sum(abs(w) for w in works.values())
     assert abs(gt.energy_change - sum(works.values())) <= 0.01 * flow

@@ -31,7 +31,7 @@ from exo_pantoe_sim.body.coupling import DeviceCoupling, external_plants
 from exo_pantoe_sim.body.energy import EnergyBook
 from exo_pantoe_sim.body.errors import BodyError, RunEndedError
 from exo_pantoe_sim.body.events import GroundTruthEvents
-from exo_pantoe_sim.body.foot_forces import ExoFootForces
+from exo_pantoe_sim.body.foot_forces import FootForceSensors
 from exo_pantoe_sim.body.mjcf import WEARER_JOINTS
 from exo_pantoe_sim.body.sim import BodySim
 from exo_pantoe_sim.sea import FREE_LIMB, PlantOptions, SeaPlant
@@ -116,8 +116,11 @@ class DynamicWearer:
         self.sim.device = self.coupling
         self.book = EnergyBook(self.sim)
         self.sim.energy_book = self.book
-        self.foot_forces = ExoFootForces(self.sim.model, p)
-        self._work_fields = [_WORK_FIELDS[n] for n in self.book.names]
+        self.foot_forces = FootForceSensors(self.sim.model, p)
+        names = list(self.coupling.names)
+        self._ankle_k = names.index("ankle")
+        self._toe_k = names.index("toe") if "toe" in names else -1
+        self._gt_order = _field_order([_WORK_FIELDS[n] for n in self.book.names])
         self.plants: dict[str, SeaPlant] = dict(plants)
         if self.locked_toe is not None:
             self.plants["toe"] = self.locked_toe
@@ -184,50 +187,102 @@ class DynamicWearer:
         heel, fore, toe = (max(float(sens[i]), 0.0) for i in self._regions)
         return heel, fore, toe
 
+    def locked_toe_torque(self) -> float:
+        """The welded toe's SEA torque [N m] (its plant is not coupled to the body)."""
+        return self.plants["toe"].device_torque()
+
     def ground_truth(self) -> GroundTruth:
-        """This tick's truth (SimGroundTruth's fields; a welded toe reads 0 torque and work)."""
+        """This tick's truth (SimGroundTruth's fields; a welded toe reads 0 torque and work).
+
+        Written for cost (bench/dynamic_wearer.py): every float field in one array, put into
+        GroundTruth's field order by an index made once (`_field_order`)."""
         sim, gait = self.sim, self.gait
         k = sim.phase_index()
         d = sim.data
         q, qd = sim.joint_angles(), sim.joint_velocities()
         tau = np.zeros(len(WEARER_JOINTS))
         tau[sim.cols] = self._sens[self._tau]
-        power = tau * qd
-        torques = dict(zip(self.coupling.names, self.coupling.torques, strict=True))
         feet = self.foot_forces.read(d)
-        pelvis = d.qpos[sim.root_q]
-        body: dict[str, float] = {"pelvis_x": float(pelvis[0]), "pelvis_z": float(pelvis[1])}
-        body["pelvis_pitch"] = float(pelvis[2])
-        for i, name in enumerate(GT_JOINTS):
-            if i not in (_ANKLE, _TOE):
-                body[f"{name}_angle"] = float(q[i])
-                body[f"{name}_wearer_torque"] = float(tau[i])
-            body[f"{name}_wearer_power"] = float(power[i])
-        for r, region in enumerate(("heel", "forefoot", "toe")):
-            body[f"{region}_normal_force"] = float(feet.normal[r])
-            body[f"{region}_tangential_force"] = float(feet.tangential[r])
         book = self.book
-        for field, work in zip(self._work_fields, book.settled_work.tolist(), strict=True):
-            body[field] = work
-        body.setdefault("work_exo_toe", 0.0)  # a welded toe has no wearer actuator: no work
-        body["energy_change"] = 0.0 if book.energy0 is None else book.energy - book.energy0
-        return GroundTruth(
-            phase=self._phase,
-            event=self._event_in_write,
-            stride=max(self._strides, 0),
-            cycle_percent=100.0 * k / gait.n,
-            speed=gait.speed,
-            stride_time=gait.stride_time,
-            ankle_angle_intended=float(gait.q[k, _ANKLE]),
-            toe_angle_intended=float(gait.q[k, _TOE]),
-            ankle_angle=float(q[_ANKLE]),
-            toe_angle=float(q[_TOE]),
-            ankle_device_torque=torques["ankle"],
-            toe_device_torque=torques.get("toe", self.plants["toe"].device_torque()),
-            ankle_wearer_torque=float(tau[_ANKLE]),
-            toe_wearer_torque=float(tau[_TOE]),
-            ankle_moment_demand=float(self.demand[k]),
-            vertical_grf=float(self._sens[self._sole[0]] + self._sens[self._sole[1]]),
-            center_of_pressure=feet.center_of_pressure,
-            **body,
+        sens = self._sens
+        coupled = self.coupling.torques
+        toe_device = coupled[self._toe_k] if self._toe_k >= 0 else self.locked_toe_torque()
+        head = (
+            100.0 * k / gait.n,
+            gait.speed,
+            gait.stride_time,
+            gait.q[k, _ANKLE],
+            gait.q[k, _TOE],
+            q[_ANKLE],
+            q[_TOE],
+            coupled[self._ankle_k],
+            toe_device,
+            tau[_ANKLE],
+            tau[_TOE],
+            self.demand[k],
+            sens[self._sole[0]] + sens[self._sole[1]],
+            feet.center_of_pressure,
+            *feet.normal,
+            *feet.tangential,
+            0.0 if book.energy0 is None else book.energy - book.energy0,
+            0.0,  # work_exo_toe when a welded toe has no wearer actuator (else unused)
         )
+        values = np.concatenate(
+            (head, d.qpos[sim.root_q], q[_BODY_COLS], tau[_BODY_COLS], tau * qd, book.settled_work)
+        )
+        ordered = values[self._gt_order].tolist()
+        return GroundTruth._make(
+            (self._phase, self._event_in_write, max(self._strides, 0), *ordered)
+        )
+
+
+# the body joints whose angle and wearer torque have fields of their own (the exo ankle's and
+# toe's are GroundTruth's ankle_/toe_ fields)
+_BODY_COLS = np.array([i for i in range(len(WEARER_JOINTS)) if i not in (_ANKLE, _TOE)])
+_HEAD = [
+    "cycle_percent",
+    "speed",
+    "stride_time",
+    "ankle_angle_intended",
+    "toe_angle_intended",
+    "ankle_angle",
+    "toe_angle",
+    "ankle_device_torque",
+    "toe_device_torque",
+    "ankle_wearer_torque",
+    "toe_wearer_torque",
+    "ankle_moment_demand",
+    "vertical_grf",
+    "center_of_pressure",
+    "heel_normal_force",
+    "forefoot_normal_force",
+    "toe_normal_force",
+    "heel_tangential_force",
+    "forefoot_tangential_force",
+    "toe_tangential_force",
+    "energy_change",
+    "work_exo_toe",
+]
+
+
+def _field_order(work_fields: list[str]) -> np.ndarray:
+    """Index of GroundTruth's float fields (all after phase, event, stride) into the value
+    array `ground_truth` builds: _HEAD, pelvis, body angles, body torques, powers, works."""
+    joints = [GT_JOINTS[i] for i in _BODY_COLS]
+    names = [
+        *_HEAD,
+        "pelvis_x",
+        "pelvis_z",
+        "pelvis_pitch",
+        *(f"{j}_angle" for j in joints),
+        *(f"{j}_wearer_torque" for j in joints),
+        *(f"{j}_wearer_power" for j in GT_JOINTS),
+        *work_fields,
+    ]
+    if "work_exo_toe" in work_fields:  # the toe's own book, not _HEAD's placeholder
+        names[_HEAD.index("work_exo_toe")] = ""
+    fields = GroundTruth._fields[3:]
+    missing = set(fields) - set(names)
+    if missing or len(set(names) - {""}) != len(names) - names.count(""):
+        raise BodyError(f"ground truth: fields without a value: {sorted(missing)}")
+    return np.array([names.index(f) for f in fields])

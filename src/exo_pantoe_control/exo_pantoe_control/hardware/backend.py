@@ -27,7 +27,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 JOINTS: tuple[str, ...] = ("ankle", "toe")
 ENTRY_POINT_GROUP = "exo_pantoe.backends"
@@ -71,9 +71,11 @@ class FootReading:
     vertical_load: float  # [N]
 
 
-@dataclass(frozen=True, slots=True)
-class GroundTruth:
-    """What only a simulator knows (field meanings: exo_pantoe_msgs/SimGroundTruth)."""
+class GroundTruth(NamedTuple):
+    """What only a simulator knows (field meanings: exo_pantoe_msgs/SimGroundTruth).
+
+    A NamedTuple, not a frozen dataclass: one is built per tick with 63 fields, and a frozen
+    dataclass's __init__ costs 9 us of that (a tuple 0.6 us; bench/dynamic_wearer.py)."""
 
     phase: int
     event: int

@@ -44,12 +44,11 @@ _SEA_FIELDS = (
     "moment_arm",
     "current_limit",
 )
-_GT_FIELDS = tuple(f for f in GroundTruth.__dataclass_fields__)
+_GT_FIELDS = GroundTruth._fields
 # The same fields read in one C call each (a getattr generator costs ~1 us per message). Both
 # lists are long, so attrgetter returns a tuple (with one name it would return the bare value).
 assert len(_SEA_FIELDS) > 1 and len(_GT_FIELDS) > 1
 _SEA_VALUES = attrgetter(*_SEA_FIELDS)
-_GT_VALUES = attrgetter(*_GT_FIELDS)
 
 
 def stamp(stamp_ns: int) -> Time:
@@ -118,7 +117,7 @@ def pack_ground_truth(samples: TickSamples, seq: int) -> bytes | None:
     gt = samples.ground_truth
     if gt is None:
         return None
-    return _GT_CODEC.pack(samples.stamp_ns, (seq, samples.tick, *_GT_VALUES(gt)))
+    return _GT_CODEC.pack(samples.stamp_ns, (seq, samples.tick, *gt))
 
 
 def joint_state(samples: TickSamples) -> JointState:

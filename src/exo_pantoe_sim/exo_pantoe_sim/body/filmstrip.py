@@ -21,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from exo_pantoe_sim.body.errors import BodyError
+from exo_pantoe_sim.body.foot_forces import FootForceSensors
 from exo_pantoe_sim.body.mjcf import LEGS, ROOT_JOINTS, WEARER_JOINTS
 from exo_pantoe_sim.body.params import BodyParams
 
@@ -203,28 +204,21 @@ def draw_gif(figure: StickFigure, strip: StridePictures, weight: float, out: Pat
     return int(strip.times.size)
 
 
-def foot_wrenches(sim: Any) -> Array:
-    """Per leg (r, l): centre-of-pressure x [m] and ground force x, z [N] of the current
-    contacts (NaN CoP when a foot carries nothing). A loop over contacts: for pictures, not
-    for the tick."""
-    mj, m, d = sim.mj, sim.model, sim.data
+def foot_readers(sim: Any) -> list[FootForceSensors]:
+    """Both legs' contact-sensor readers of `sim`'s model (LEGS order)."""
+    return [FootForceSensors(sim.model, sim.params, leg) for leg in LEGS]
+
+
+def foot_wrenches(sim: Any, readers: Sequence[FootForceSensors] | None = None) -> Array:
+    """Per leg (r, l): centre-of-pressure x [m, world] and ground force x, z [N] of the current
+    contacts (NaN CoP when a foot carries nothing), from the contact sensors
+    (body/foot_forces.py; pass `foot_readers(sim)` when reading every tick)."""
+    if readers is None:
+        readers = foot_readers(sim)
     out = np.zeros((2, 3))
-    moment = np.zeros(2)
-    f6 = np.zeros(6)
-    for i in range(d.ncon):
-        c = d.contact[i]
-        body = int(m.geom_bodyid[c.geom2 if m.geom_bodyid[c.geom1] == 0 else c.geom1])
-        name = mj.mj_id2name(m, mj.mjtObj.mjOBJ_BODY, body) or ""
-        leg = 0 if name.endswith("_r") else 1
-        mj.mj_contactForce(m, d, i, f6)
-        world = c.frame.reshape(3, 3).T @ f6[:3]
-        if m.geom_bodyid[c.geom1] != 0:  # the force is on geom2's body; the foot is geom1
-            world = -world
-        out[leg, 1] += world[0]
-        out[leg, 2] += world[2]
-        moment[leg] += c.pos[0] * world[2]
-    for leg in range(2):
-        out[leg, 0] = moment[leg] / out[leg, 2] if out[leg, 2] > 1e-6 else np.nan
+    for leg, reader in enumerate(readers):
+        f = reader.read(sim.data)
+        out[leg] = (f.cop_x, f.horizontal, f.vertical)
     return out
 
 
@@ -247,8 +241,10 @@ def record_stride(
     device = np.zeros(ticks)
     ankle_dof = int(sim.dadr[WEARER_JOINTS.index("ankle_r")])
 
+    readers = foot_readers(sim)
+
     def after(i: int) -> None:
-        wrenches[i] = foot_wrenches(sim)
+        wrenches[i] = foot_wrenches(sim, readers)
         device[i] = sim.data.qfrc_applied[ankle_dof]
 
     trace = walk(sim, ticks, after_tick=after)

@@ -1,17 +1,24 @@
-"""The exo foot's contact forces per sensor region and its centre of pressure, per tick.
+"""A foot's contact forces per sensor region and its centre of pressure, per tick.
 
-Vectorised over MuJoCo's contact arrays (no per-contact Python loop: this runs every tick of
-the dynamic wearer). With pyramidal cones of condim 3 each contact has 4 constraint rows, the
-facets n + mu t1, n - mu t1, n + mu t2, n - mu t2 (in this order), so its normal force is the
-sum of its 4 row forces and its friction mu (f0 - f1) t1 + mu (f2 - f3) t2: what
-`mj_contactForce` returns in the contact frame (tests/sim/test_dynamic_wearer.py compares).
-The force on geom2 is along the contact normal (geom1 -> geom2); on a foot that is geom1 it
-is the opposite.
+Read from MuJoCo's `contact` sensors (body/mjcf.py, reduce="netforce": MuJoCo sums the
+matched contacts in C, so a tick's read is one fancy index of sensordata and a few float
+operations, no loop over contacts): the heel and forefoot regions are the contacts inside
+their sites, the toe region is the toe segment's contacts, and the rearfoot's and the toe's
+net force, moment and point give the centre of pressure. Normal force = the world-z force on
+the foot, tangential = its world-x (friction, + forward); on the flat floor they are the
+contact frame's normal and friction components (tests/sim/test_dynamic_wearer.py compares
+them with `mj_contactForce`, contact by contact).
 
 Regions (the body file's sensor regions, docs/wearer.md): heel = rearfoot contacts from the
 heel end to `heel_region_end`, forefoot = rearfoot contacts from `forefoot_region_start` on,
 toe = the toe segment's contacts; the midfoot between heel and forefoot is in none (as the
-insole). Distances along the rearfoot's sole axis from the heel end.
+insole).
+
+Centre of pressure: the point of the floor (z = 0) about which the foot's contact forces have
+no pitch moment, what a force plate under the foot reports; given as its distance from the heel
+end along the rearfoot's sole axis. It differs from the normal-force-weighted mean of the
+contact points by the friction's moment about the floor (contact points sit a fraction of a
+millimetre inside it): under 1 mm in walking.
 """
 
 from __future__ import annotations
@@ -20,71 +27,79 @@ import math
 from typing import Any, NamedTuple
 
 import numpy as np
-import numpy.typing as npt
 
 from exo_pantoe_sim.body.errors import BodyError
 from exo_pantoe_sim.body.params import BodyParams
 
-Array = npt.NDArray[np.float64]
+_READ = [
+    "heel_fx",
+    "heel_fz",
+    "forefoot_fx",
+    "forefoot_fz",
+    "rear_fx",
+    "rear_fz",
+    "rear_ty",
+    "rear_px",
+    "rear_pz",
+    "toe_fx",
+    "toe_fz",
+    "toe_ty",
+    "toe_px",
+    "toe_pz",
+]
 
 
 class FootForces(NamedTuple):
     center_of_pressure: float  # [m] from the heel end along the sole; NaN unloaded
-    normal: Array  # (3,) heel, forefoot, toe region [N]
-    tangential: Array  # (3,) friction force on the foot, + forward (world x) [N]
+    normal: tuple[float, float, float]  # heel, forefoot, toe region [N]
+    tangential: tuple[float, float, float]  # friction force on the foot, + forward (world x) [N]
+    vertical: float  # the whole foot's vertical force [N]
+    horizontal: float  # the whole foot's horizontal force, + forward [N]
+    cop_x: float  # the centre of pressure's world x [m]; NaN unloaded
 
 
-class ExoFootForces:
-    """Precomputed layout of one model's exo foot; `read(data)` per tick."""
+class FootForceSensors:
+    """One leg's contact sensors in one model; `read(data)` per tick."""
 
     def __init__(self, model: Any, params: BodyParams, leg: str = "r") -> None:
         import mujoco
 
-        if model.opt.cone != mujoco.mjtCone.mjCONE_PYRAMIDAL:
-            raise BodyError("foot forces: the body's contacts must use the pyramidal cone")
-        colliding = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
-        if set(model.geom_condim[colliding].tolist()) != {3}:
-            raise BodyError("foot forces: the body's colliding geoms must have condim 3")
+        def sensor(name: str) -> int:
+            i = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name))
+            if i < 0:
+                raise BodyError(f"foot forces: the model has no sensor {name}")
+            return int(model.sensor_adr[i])
 
-        def body(name: str) -> int:
-            return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name))
-
-        self._rear, toe = body(f"rearfoot_{leg}"), body(f"toe_{leg}")
-        if self._rear < 0 or toe < 0:
-            raise BodyError(f"foot forces: the model has no rearfoot_{leg} / toe_{leg}")
-        geom_body = np.asarray(model.geom_bodyid)
-        self._on_toe = geom_body == toe
-        self._on_foot = (geom_body == self._rear) | self._on_toe
+        axis = {"fx": 0, "fy": 1, "fz": 2, "tx": 3, "ty": 4, "tz": 5}
+        index = []
+        for item in _READ:
+            name, comp = item.split("_")
+            data = ("force",) if name in ("heel", "forefoot") else ("force", "torque", "pos")
+            if comp.startswith("p"):
+                offset = 3 * data.index("pos") + "xyz".index(comp[1])
+            else:
+                offset = axis[comp]
+            index.append(sensor(f"grf_{name}_{leg}") + offset)
+        self._index = np.array(index)
+        self._rear = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"rearfoot_{leg}"))
+        if self._rear < 0:
+            raise BodyError(f"foot forces: the model has no rearfoot_{leg}")
         self._heel_offset = float(params["ankle_from_heel"])  # the rearfoot's origin: the ankle
-        self._heel_end = float(params["heel_region_end"])
-        self._forefoot_start = float(params["forefoot_region_start"])
-        self._zero = np.zeros(3)
 
     def read(self, d: Any) -> FootForces:
-        n = d.ncon
-        if n == 0:
-            return FootForces(math.nan, self._zero.copy(), self._zero.copy())
-        con = d.contact
-        g1, g2 = con.geom1[:n], con.geom2[:n]
-        foot_is_1 = self._on_foot[g1]
-        mine = foot_is_1 | self._on_foot[g2]
-        if not mine.any():
-            return FootForces(math.nan, self._zero.copy(), self._zero.copy())
-        rows = con.efc_address[:n][mine]
-        f = d.efc_force[rows[:, None] + np.arange(4)]
-        normal = f.sum(axis=1)
-        mu = con.friction[:n, 0][mine]
-        frame = con.frame[:n][mine]
-        # world x of the friction on geom2, then on the foot
-        fx = mu * ((f[:, 0] - f[:, 1]) * frame[:, 3] + (f[:, 2] - f[:, 3]) * frame[:, 6])
-        fx = np.where(foot_is_1[mine], -fx, fx)
+        (hx, hz, fx, fz, rx, rz, rty, rpx, rpz, tx, tz, tty, tpx, tpz) = d.sensordata[
+            self._index
+        ].tolist()
+        # the regions' sensors give the foot's force on the world: negated
+        normal = (-hz, -fz, tz)
+        tangential = (-hx, -fx, tx)
+        vertical = rz + tz
+        if vertical <= 1e-9:
+            return FootForces(math.nan, normal, tangential, vertical, rx + tx, math.nan)
+        # moment balance about the floor point (c, 0): c Fz = sum p_x Fz - tau_y - p_z Fx
+        moment = rpx * rz - rty - rpz * rx + tpx * tz - tty - tpz * tx
+        cop_x = moment / vertical
         rear = self._rear
-        s = (con.pos[:n][mine] - d.xpos[rear]) @ d.xmat[rear].reshape(3, 3)[:, 0]
-        s = s + self._heel_offset
-        toe = self._on_toe[np.where(foot_is_1[mine], g1[mine], g2[mine])]
-        heel = ~toe & (s <= self._heel_end)
-        fore = ~toe & (s >= self._forefoot_start)
-        regions = np.array([heel, fore, toe], dtype=np.float64)
-        total = float(normal.sum())
-        cop = float(normal @ s) / total if total > 1e-9 else math.nan
-        return FootForces(cop, regions @ normal, regions @ fx)
+        pos, mat = d.xpos[rear], d.xmat[rear]
+        s = (cop_x - pos[0]) * mat[0] - pos[2] * mat[6] + self._heel_offset
+        return FootForces(s, normal, tangential, vertical, rx + tx, cop_x)

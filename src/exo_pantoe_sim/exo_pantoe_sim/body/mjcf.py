@@ -10,7 +10,10 @@ pitch + = forward lean (docs/conventions.md).
 Contact: spheres along the whole sole (heel end to toe tip, <= contact_spacing apart) are the
 only colliding geoms. Sensing is separate: per foot three touch-sensor site volumes (heel,
 forefoot, toe) sum the normal force of the contacts inside them, and two "sole" sites (rearfoot
-and toe) sum all of the foot's contacts for the ground-truth vertical GRF.
+and toe) sum all of the foot's contacts for the ground-truth vertical GRF. MuJoCo `contact`
+sensors (reduce="netforce") give each foot's ground force with its friction and moment in
+world axes: the heel and forefoot regions (their sites), the rearfoot and the toe (their
+bodies); body/foot_forces.py turns them into region forces and the centre of pressure.
 
 Actuation: one MuJoCo `general` actuator per wearer joint and per guide axis with an affine
 bias, force = ctrl - stiffness q - damping qdot, so that the damping is integrated implicitly
@@ -38,12 +41,34 @@ WEARER_JOINTS = tuple(f"{j}_{leg}" for leg in LEGS for j in JOINTS)
 GUIDE_AXES = ("x", "z", "pitch")
 ROOT_JOINTS = ("root_x", "root_z", "root_pitch")
 REGIONS = ("heel", "forefoot", "toe")
-# sensordata layout (sensor order below): per leg the three regions then the two sole sums,
-# then the actuator forces of the wearer joints and of the guide.
+# MuJoCo contact sensors per leg: name -> (matching attributes, data). A contact sensor reports
+# the force of its first matched object on its second: a site-matched region's is the foot's
+# on the world (a site cannot be the second object), a body's is the world's on the foot.
+_CONTACT_DATA = {
+    "force": ("fx", "fy", "fz"),
+    "torque": ("tx", "ty", "tz"),
+    "pos": ("px", "py", "pz"),
+}
+CONTACT_SENSORS = {
+    "heel": ('site="heel_{leg}" body2="world"', ("force",)),
+    "forefoot": ('site="forefoot_{leg}" body2="world"', ("force",)),
+    "rear": ('body1="world" body2="rearfoot_{leg}"', ("force", "torque", "pos")),
+    "toe": ('body1="world" body2="toe_{leg}"', ("force", "torque", "pos")),
+}
+# sensordata layout (sensor order below), one name per value: per leg the three regions then
+# the two sole sums, the actuator forces of the wearer joints and of the guide, then per leg
+# the contact sensors' components (`grf_<sensor>_<leg>_<component>`).
 SENSOR_NAMES = (
     *(f"{reg}_{leg}" for leg in LEGS for reg in (*REGIONS, "sole_rear", "sole_toe")),
     *(f"tau_{j}" for j in WEARER_JOINTS),
     *(f"guide_{a}" for a in GUIDE_AXES),
+    *(
+        f"grf_{name}_{leg}_{c}"
+        for leg in LEGS
+        for name, (_, data) in CONTACT_SENSORS.items()
+        for d in data
+        for c in _CONTACT_DATA[d]
+    ),
 )
 FOOT_CASES = ("rigid_plate", "passive_toe", "active_toe")
 DEFAULT_FOOT_CASE = "active_toe"
@@ -262,6 +287,12 @@ def generate(p: BodyParams, foot_case: str = DEFAULT_FOOT_CASE) -> str:
         sensors.append(f'<actuatorfrc name="tau_{j}" actuator="act_{j}"/>')
     for a in GUIDE_AXES:
         sensors.append(f'<actuatorfrc name="guide_{a}" actuator="guide_{a}"/>')
+    for leg in LEGS:
+        for name, (match, data) in CONTACT_SENSORS.items():
+            sensors.append(
+                f'<contact name="grf_{name}_{leg}" {match.format(leg=leg)} '
+                f'data="{" ".join(data)}" reduce="netforce"/>'
+            )
     title = quoteattr(f"exo_pantoe body {p['body_mass']:g} kg {p['height']:g} m, {foot_case}")
     return "\n".join(
         [
