@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from exo_pantoe_control.analysis.cli import main
+from exo_pantoe_control.analysis.errors import AnalysisError, NoStrideError
 from exo_pantoe_control.analysis.report import analyse
 from exo_pantoe_control.analysis.synthetic import gait_bag
 
@@ -71,3 +72,46 @@ def test_prescribed_and_phase_based_analyses_have_none(tmp_path: Path, dynamic_b
     assert analyse(dynamic_bag, truth=False).ankle_work == ()  # only with --truth
     prescribed = _bag(tmp_path / "p", {"work_device_ankle": math.nan})
     assert analyse(prescribed, truth=True).ankle_work == ()
+
+
+def test_settling_strides_are_left_out_and_keep_their_numbers(
+    dynamic_bag: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    whole = analyse(dynamic_bag, truth=True)
+    settled = analyse(dynamic_bag, truth=True, settle=1)
+    assert whole.stride_numbers == (1, 2, 3) and settled.stride_numbers == (2, 3)
+    assert settled.ankle_work == whole.ankle_work[1:]
+    for joint, je in settled.joints.items():
+        assert je.per_stride["battery_energy"] == pytest.approx(
+            whole.joints[joint].per_stride["battery_energy"][1:]
+        )
+    assert main([str(dynamic_bag), "--truth", "--settle", "1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    labels = [ln.split("|")[0].strip() for ln in lines if ln.count("|") == 9]
+    assert labels[-3:] == ["2", "3", "mean"]  # numbered as walked, then their mean
+    mean = next(ln for ln in lines if ln.strip().startswith("mean |"))
+    assert float(mean.split("|")[1]) == pytest.approx(2 * AMP, rel=1e-3)
+
+
+@pytest.mark.parametrize("settle", [-1, 1.5, True])
+def test_a_bad_settle_is_refused_naming_it(dynamic_bag: Path, settle: Any) -> None:
+    with pytest.raises(AnalysisError, match=r"settle: .* \[0, 1000\]"):
+        analyse(dynamic_bag, truth=True, settle=settle)
+
+
+def test_settling_every_stride_leaves_none_and_says_why(dynamic_bag: Path) -> None:
+    with pytest.raises(NoStrideError, match="all within the 3 settling stride"):
+        analyse(dynamic_bag, truth=True, settle=3)
+
+
+def test_the_plot_gets_an_ankle_work_panel(tmp_path: Path, dynamic_bag: Path) -> None:
+    from PIL import Image
+
+    from exo_pantoe_control.analysis.plot import bar_chart
+
+    with_work, without = tmp_path / "w.png", tmp_path / "n.png"
+    bar_chart([analyse(dynamic_bag, truth=True)], with_work)
+    bar_chart([analyse(dynamic_bag, truth=False)], without)
+    with Image.open(with_work) as a, Image.open(without) as b:
+        joints = 1  # the synthetic bag records the ankle's SeaState only
+        assert a.size[0] == pytest.approx(b.size[0] * (joints + 1) / joints, rel=0.02)

@@ -385,3 +385,19 @@ def test_the_dynamic_wearer_is_deterministic_in_lockstep_fast_mode_and_rerun(
         assert len(first[topic]) > 2000, f"{topic}: only {len(first[topic])} samples"
         assert first[topic] == second[topic], f"{topic}: lockstep runs differ"
         assert first[topic] == fast[topic], f"{topic}: fast mode differs from lockstep"
+
+
+def test_a_dynamic_wearer_run_reports_the_ankles_mechanical_work(tmp_path: Path) -> None:
+    """With the body, the run's analysis takes its strides from the ground truth and prints
+    the device's and the wearer's ankle work after the battery table (issue 14's (b))."""
+    proc = _run(
+        tmp_path, "--fast", "--scenario", "passive_toe", "--wearer", "dynamic", "--strides", "2"
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    out = proc.stdout
+    assert "ankle mechanical work per stride [J]" in out, out
+    rows = [ln for ln in out.splitlines() if ln.count("|") == 9 and "device" not in ln]
+    assert [r.split("|")[0].strip() for r in rows][-1] == "mean" and len(rows) >= 2, out
+    wearer_positive = float(rows[-1].split("|")[4])
+    assert wearer_positive > 5.0  # the wearer's ankle pushes off (tens of J per stride)
+    assert "note: the simulated wearer drives each joint" not in out  # the prescribed caveat

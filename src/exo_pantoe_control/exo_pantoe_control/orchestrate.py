@@ -23,6 +23,8 @@ from .orchestration.errors import OrchestrationError, ScenarioError
 # validation check. tests/sim/test_body_validation.py holds this flag equal to the check's
 # verdict, so it cannot say "ready" while a row fails (or stay False once all pass).
 DYNAMIC_STUDY_READY = False
+# The study's strides 1-3 settle and are excluded (issue 14).
+STUDY_SETTLE_STRIDES = 3
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
@@ -194,10 +196,21 @@ def run_one(args: argparse.Namespace, scenario: scen.Scenario) -> tuple[int, Pat
     return EXIT_OK, bag
 
 
-def analyse(bags: Sequence[Path], plot: Path | None) -> int:
+def dynamic_wearer(scenario: scen.Scenario) -> bool:
+    """Whether the scenario's HAL walks the MuJoCo body (sim.wearer: dynamic)."""
+    return scenario.parameters.get(topics.HARDWARE_NODE, {}).get("sim.wearer") == "dynamic"
+
+
+def analyse(bags: Sequence[Path], plot: Path | None, truth: bool = False, settle: int = 0) -> int:
+    """The energy analysis of `bags`; `truth`: strides from the simulator's ground truth (with
+    the dynamic wearer it carries the ankle's mechanical work); `settle`: strides left out."""
     from .analysis.cli import main as energy_main
 
     argv = [str(b) for b in bags]
+    if truth:
+        argv.append("--truth")
+    if settle:
+        argv += ["--settle", str(settle)]
     if plot is not None:
         argv += ["--plot", str(plot), "--csv", str(plot.with_suffix(".csv"))]
     return int(energy_main(argv))
@@ -234,10 +247,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_OK
     # One run: beside its bag's data; a comparison: next to the three bags.
     plot = compare_path(Path(args.out), cases, stamp) if args.compare else bags[-1] / "energy.png"
-    code = analyse(bags, plot)
+    # The dynamic wearer's bags: strides and the ankle's work from the ground truth; the study
+    # (--compare) leaves out the settling strides.
+    dynamic = all(dynamic_wearer(c) for c in cases)
+    settle = STUDY_SETTLE_STRIDES if dynamic and args.compare else 0
+    code = analyse(bags, plot, truth=dynamic, settle=settle)
     if plot.is_file():  # not when no bag had a stride to report (said on stderr)
         print(f"plot: {plot}")
-    if args.compare:
+    if args.compare and not dynamic:
         print(COMPARE_NOTE)
     return EXIT_OK if code == 0 else EXIT_FAILED
 

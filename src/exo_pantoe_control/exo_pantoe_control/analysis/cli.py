@@ -1,5 +1,5 @@
 """`exo-pantoe-energy BAG [BAG ...] [--csv FILE] [--plot FILE] [--truth] [--phases]
-[--include-gaps]`.
+[--include-gaps] [--settle N]`.
 
 Energy per stride, per joint and per phase from recorded bags, side by side. A stride with a
 gap in a joint's SeaState is left out and said so (--include-gaps reports it, marked). Errors
@@ -7,7 +7,8 @@ gap in a joint's SeaState is left out and said so (--include-gaps reports it, ma
 stride to report is one line on stderr, the other bags are still reported, exit code 1.
 With --truth on a bag of the dynamic wearer (its ground truth carries the body's work
 integrals), the ankle's mechanical work per stride by the device and by the wearer (+, -, net),
-the device's share and the guide's work follow the table (analysis/wearer_work.py).
+the device's share and the guide's work follow the table (analysis/wearer_work.py), and the
+plot gets a panel of them. --settle N leaves a walk's first N strides out of every figure.
 """
 
 from __future__ import annotations
@@ -37,6 +38,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--truth", action="store_true", help="strides from the simulator's ground truth")
     p.add_argument("--phases", action="store_true", help="also print the per-phase breakdown")
     p.add_argument(
+        "--settle",
+        type=int,
+        default=0,
+        metavar="N",
+        help="leave out the first N strides (a walk's start transient), 0..1000; default 0",
+    )
+    p.add_argument(
         "--include-gaps",
         action="store_true",
         help="also report strides with a gap in the recording (lost messages), marked *",
@@ -50,7 +58,9 @@ def main(argv: list[str] | None = None) -> int:
         results, empty = [], 0
         for b in args.bags:
             try:
-                results.append(analyse(b, truth=args.truth, include_gaps=args.include_gaps))
+                results.append(
+                    analyse(b, truth=args.truth, include_gaps=args.include_gaps, settle=args.settle)
+                )
             except NoStrideError as exc:
                 print(f"exo-pantoe-energy: error: {exc}", file=sys.stderr)
                 empty += 1
@@ -60,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         for r in results:
             if r.ankle_work:  # --truth on a dynamic-wearer bag: the wearer's figures
                 print()
-                print(ww.format_rows(r.name, list(r.ankle_work)))
+                print(ww.format_rows(r.name, list(r.ankle_work), r.stride_numbers))
         if args.csv:
             write_csv(results, args.csv)
             print(f"wrote {args.csv}")

@@ -208,10 +208,15 @@ def within_samples(t: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.asarray((lo >= t[0]) & (hi <= t[-1]) & (start < end), dtype=bool)
 
 
-def analyse(path: str | Path, truth: bool = False, include_gaps: bool = False) -> BagEnergy:
+def analyse(
+    path: str | Path, truth: bool = False, include_gaps: bool = False, settle: int = 0
+) -> BagEnergy:
     """Energy per stride of one bag. A stride is left out (or, with include_gaps, reported and
-    marked) when a joint's SeaState has a gap inside it (analysis.gaps); NoStrideError when no
-    stride is left to report."""
+    marked) when a joint's SeaState has a gap inside it (analysis.gaps); the first `settle`
+    strides are left out too (a walk's start transient; they keep their numbers, so the first
+    reported stride is settle + 1); NoStrideError when no stride is left to report."""
+    if isinstance(settle, bool) or not isinstance(settle, int) or not 0 <= settle <= 1000:
+        raise AnalysisError(f"settle: {settle!r} is not a whole number of strides in [0, 1000]")
     with Bag(path) as bag:
         seas = _find(bag, SEA_STATE)
         if not seas:
@@ -237,7 +242,12 @@ def analyse(path: str | Path, truth: bool = False, include_gaps: bool = False) -
         strikes = st.heel_strikes_from_truth(ev_t, ev["event"])
     else:
         strikes = st.heel_strikes_from_phase(ev_t, ev["last_event"], ev["last_event_time"])
-    lo, hi = strikes[:-1], strikes[1:]
+    lo, hi = strikes[:-1][settle:], strikes[1:][settle:]
+    if settle and lo.size == 0:
+        raise NoStrideError(
+            f"{bag_path}: {max(len(strikes) - 1, 0)} stride(s) on {src[0]}, all within the "
+            f"{settle} settling stride(s) left out"
+        )
     series: dict[str, tuple[JointSeries, np.ndarray, np.ndarray]] = {}
     complete = np.ones(lo.size, dtype=bool)
     for topic in seas:
@@ -267,7 +277,7 @@ def analyse(path: str | Path, truth: bool = False, include_gaps: bool = False) -
     t0 = min(s.t[0] for s, _, _ in series.values())
     gappy = tuple(
         StrideGaps(
-            k + 1,
+            k + 1 + settle,
             float(lo[k] - t0),
             float(hi[k] - t0),
             tuple(
@@ -311,7 +321,7 @@ def analyse(path: str | Path, truth: bool = False, include_gaps: bool = False) -
         strides_complete=int(lo.size),
         gappy=gappy,
         include_gaps=include_gaps,
-        stride_numbers=tuple((np.flatnonzero(used) + 1).tolist()),
+        stride_numbers=tuple((np.flatnonzero(used) + 1 + settle).tolist()),
         ankle_work=tuple(ww.per_stride(ev_t, ev, lo[used], hi[used]))
         if truth and ww.has_work(ev)
         else (),

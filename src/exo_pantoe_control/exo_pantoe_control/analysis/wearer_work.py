@@ -11,6 +11,7 @@ energy of the device is a different quantity (analysis/energy.py) and is never a
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,17 +81,27 @@ def per_stride(t: np.ndarray, truth: np.ndarray, lo: np.ndarray, hi: np.ndarray)
     return out
 
 
-def format_rows(name: str, strides: list[AnkleWork]) -> str:
-    """The wearer's figures of one bag, one line per stride and the mean."""
+def format_rows(name: str, strides: list[AnkleWork], numbers: Sequence[int] = ()) -> str:
+    """The wearer's figures of one bag, one line per stride (numbered by `numbers`, default
+    1, 2, ...) and their mean."""
     head = (
         f"{name}: ankle mechanical work per stride [J] (ground truth; battery energy is above)\n"
         "stride | device + | device - | device net | wearer + | wearer - | wearer net | "
         "device share | guide net | guide |work|"
     )
     lines = [head]
-    for k, w in enumerate(strides, 1):
+    labels = [str(k) for k in (numbers or range(1, len(strides) + 1))]
+    if strides:
+        mean = AnkleWork(
+            *(
+                float(np.mean([getattr(w, f) for w in strides]))
+                for f in AnkleWork.__dataclass_fields__
+            )
+        )
+        strides, labels = [*strides, mean], [*labels, "mean"]
+    for label, w in zip(labels, strides, strict=True):
         lines.append(
-            f"{k:6d} | {w.device_positive:8.3f} | {w.device_negative:8.3f} | "
+            f"{label:>6} | {w.device_positive:8.3f} | {w.device_negative:8.3f} | "
             f"{w.device_net:10.3f} | {w.wearer_positive:8.3f} | {w.wearer_negative:8.3f} | "
             f"{w.wearer_net:10.3f} | {w.device_share:12.3f} | {w.guide_net:9.3f} | "
             f"{w.guide_absolute:11.3f}"
