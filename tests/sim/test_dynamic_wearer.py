@@ -246,3 +246,33 @@ def test_a_fall_of_the_body_is_a_latched_fault_not_a_crash(tmp_path: Path) -> No
     assert "FAULT_DRIVE: the body's run ended" in result.failure
     assert "guide_force" in result.failure
     assert 1.5 < result.sim_time < 2.5
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--strength", "0.5"], "--strength 0.5: the strength is the dynamic wearer's"),
+        (["--speed", "5"], "speed: 5.0 m/s outside [0.2, 2.5]"),
+    ],
+)
+def test_the_command_line_refuses_a_bad_speed_or_a_strength_without_the_body(
+    argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main([*argv, "--fast", "--strides", "1"]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_the_command_line_sets_the_bodys_speed_and_strength(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["--fast", "--wearer", "dynamic", "--scenario", "passive_toe", "--strides", "1"]
+    argv += ["--speed", "0.9", "--no-analysis"]
+    assert main([*argv, "--strength", "1.0", "--out", str(tmp_path)]) == 0
+    (bag,) = (p for p in tmp_path.iterdir() if p.is_dir() and not p.name.startswith("."))
+    truth = read_msgs(bag, ["/exo/sim/ground_truth"])["/exo/sim/ground_truth"]
+    assert truth[-1].speed == pytest.approx(0.9)  # the 0.9 m/s gait's clock
+    assert truth[-1].stride_time == pytest.approx(1.270, abs=1e-3)
+    # the strength reaches the body's backend, which refuses 2.0 naming it and its range
+    capsys.readouterr()
+    assert main([*argv, "--strength", "2.0", "--out", str(tmp_path / "x")]) != 0
+    assert "strength: 2.0 is outside the allowed range [0, 1.5]" in capsys.readouterr().err

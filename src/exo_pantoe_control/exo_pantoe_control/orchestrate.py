@@ -71,6 +71,18 @@ def build_parser() -> argparse.ArgumentParser:
         "docs/wearer.md)",
     )
     p.add_argument(
+        "--speed",
+        type=float,
+        help="walking speed [m/s] (default: the scenario's, 1.1); the dynamic wearer walks "
+        "only the speeds it has a reference gait for (docs/wearer.md)",
+    )
+    p.add_argument(
+        "--strength",
+        type=float,
+        help="the dynamic wearer's strength, [0, 1.5] (default 1): its feedforward and torque "
+        "limits x this; with --wearer dynamic only",
+    )
+    p.add_argument(
         "--priority",
         type=_priority,
         help="SCHED_FIFO priority of the HAL, detector and controllers, 0 = normal scheduling "
@@ -147,9 +159,17 @@ def _scenario(args: argparse.Namespace, name: str) -> scen.Scenario:
         clock=args.clock,
         priority=args.priority,
         backend=args.backend,
+        speed=args.speed,
     )
     if args.wearer is not None:
         scenario = scenario.with_node_parameter(topics.HARDWARE_NODE, "sim.wearer", args.wearer)
+    if args.strength is not None:
+        if not dynamic_wearer(scenario):
+            raise ScenarioError(
+                f"--strength {args.strength}: the strength is the dynamic wearer's "
+                "(add --wearer dynamic); the prescribed wearer follows its normative paths"
+            )
+        scenario = scenario.with_node_parameter(topics.HARDWARE_NODE, "sim.strength", args.strength)
     return scenario
 
 

@@ -67,6 +67,7 @@ class Scenario:
         given = ", ".join(f"{k}={v}" for k, v in changes.items() if v is not None)
         where = f"scenario {self.name!r} with {given}"
         _check_run(where, data["strides"], data["seed"], data["clock"], data["priority"])
+        _check_speed(where, "speed", float(data["speed"]))
         return Scenario(**data)
 
     def with_node_parameter(self, node: str, key: str, value: Any) -> Scenario:
