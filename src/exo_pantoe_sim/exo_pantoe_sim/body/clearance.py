@@ -1,0 +1,115 @@
+"""Minimum toe clearance of a walk's swings (the gait measure MTC), from its trace.
+
+Why: the body's trips are swing-foot clearance failures (docs/wearer.md: the shipped gait
+clears the ground by 2.2 mm at the toe, and with the toe welded the plate scuffs and the walk
+ends), so a gait meant for every foot case needs its clearance measured, also for the toe it
+was not found with. Per swing of a leg (the leg unloaded for at least validation.MIN_SWING)
+the foot's toe height is the lowest point of its forefoot (the rearfoot's contact spheres from
+the toe joint on, and the toe segment's), from the body model's forward kinematics of the
+recorded pose; the minimum toe clearance is its minimum over the middle of the swing
+(SWING_WINDOW of the spell, leaving out lift-off and landing, where the toe is near the ground
+by design). `welded_toe=True` evaluates the same joint paths with that leg's toe held at 0 deg,
+the clearance a rigid plate would have on them.
+
+Typical human MTC in level walking is 1-2 cm (Winter, "Foot trajectory in human gait", 1992:
+12.9 +- 6.2 mm in young adults; low trust here, from a secondary summary).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from exo_pantoe_sim.body.errors import BodyError
+from exo_pantoe_sim.body.mjcf import LEGS, ROOT_JOINTS, WEARER_JOINTS
+from exo_pantoe_sim.body.params import BodyParams
+from exo_pantoe_sim.body.validation import CONTACT_THRESHOLD, MIN_SWING
+
+Array = npt.NDArray[np.float64]
+SWING_WINDOW = (0.2, 0.8)  # fraction of each swing searched for the minimum
+
+
+class ToeHeight:
+    """Forward kinematics of the body model: the forefoot's lowest point for recorded poses."""
+
+    def __init__(self, params: BodyParams) -> None:
+        from exo_pantoe_sim.body.sim import _mujoco, compile_model
+
+        mj = _mujoco()
+        self.mj = mj
+        self.m = compile_model(params)
+        self.d = mj.MjData(self.m)
+        m = self.m
+        joint = {
+            j: int(m.jnt_qposadr[mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, j)])
+            for j in (*WEARER_JOINTS, *ROOT_JOINTS)
+        }
+        self.joint_adr = np.array([joint[j] for j in WEARER_JOINTS])
+        self.root_adr = np.array([joint[j] for j in ROOT_JOINTS])
+        self.toe_adr = {leg: joint[f"toe_{leg}"] for leg in LEGS}
+        contact = [i for i in range(m.ngeom) if m.geom_contype[i] == 1]
+        tj = params.toe_joint_from_heel - float(params["ankle_from_heel"])  # ankle -> toe joint
+        self.geoms: dict[str, Array] = {}
+        for leg in LEGS:
+            rear = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, f"rearfoot_{leg}")
+            toe = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, f"toe_{leg}")
+            front = [
+                i
+                for i in contact
+                if m.geom_bodyid[i] == toe
+                or (m.geom_bodyid[i] == rear and m.geom_pos[i, 0] >= tj - 1e-4)
+            ]
+            if not front:
+                raise BodyError(f"toe clearance: no forefoot contact points on leg {leg}")
+            self.geoms[leg] = np.array(front)
+        self.radius = {leg: m.geom_size[self.geoms[leg], 0] for leg in LEGS}
+
+    def heights(self, trace: Any, rows: npt.NDArray[np.int64], leg: str, welded_toe: bool) -> Array:
+        """Forefoot lowest point above the ground [m] at trace rows `rows`."""
+        mj, m, d = self.mj, self.m, self.d
+        out = np.empty(rows.size)
+        geoms, radius = self.geoms[leg], self.radius[leg]
+        for k, r in enumerate(rows.tolist()):
+            d.qpos[:] = m.qpos0
+            d.qpos[self.root_adr] = trace.root_q[r]
+            d.qpos[self.joint_adr] = trace.q[r]
+            if welded_toe:
+                d.qpos[self.toe_adr[leg]] = 0.0
+            mj.mj_kinematics(m, d)
+            out[k] = float(np.min(d.geom_xpos[geoms, 2] - radius))
+        return out
+
+
+def swings(grf: Array, tick: float) -> list[tuple[int, int]]:
+    """(first, last + 1) trace rows of each unloaded spell of at least MIN_SWING that ends in
+    a new contact (a swing; the walk's last, unfinished spell is left out)."""
+    off = grf <= CONTACT_THRESHOLD
+    edges = np.flatnonzero(np.diff(off.astype(np.int8)))
+    starts = [int(e) + 1 for e in edges if off[e + 1]]
+    ends = [int(e) + 1 for e in edges if not off[e + 1]]
+    need = round(MIN_SWING / tick)
+    out = []
+    for a in starts:
+        b = next((e for e in ends if e > a), None)
+        if b is not None and b - a >= need:
+            out.append((a, b))
+    return out
+
+
+def minimum_toe_clearance(
+    params: BodyParams, trace: Any, leg: str = "r", welded_toe: bool = False
+) -> Array:
+    """The minimum toe clearance [m] of each swing of `leg` in `trace` (body/sim.walk's Trace),
+    in walking order; negative = the forefoot's lowest point below the ground."""
+    if leg not in LEGS:
+        raise BodyError(f"toe clearance: leg {leg!r} is not one of {', '.join(LEGS)}")
+    tick = float(params["tick"])
+    fk = ToeHeight(params)
+    out = []
+    for a, b in swings(trace.grf[:, LEGS.index(leg)], tick):
+        lo = a + int(SWING_WINDOW[0] * (b - a))
+        hi = a + int(SWING_WINDOW[1] * (b - a))
+        out.append(float(fk.heights(trace, np.arange(lo, hi), leg, welded_toe).min()))
+    return np.array(out)
