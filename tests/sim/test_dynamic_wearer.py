@@ -276,3 +276,24 @@ def test_the_command_line_sets_the_bodys_speed_and_strength(
     capsys.readouterr()
     assert main([*argv, "--strength", "2.0", "--out", str(tmp_path / "x")]) != 0
     assert "strength: 2.0 is outside the allowed range [0, 1.5]" in capsys.readouterr().err
+
+
+def test_the_study_goes_on_past_a_foot_case_that_cannot_walk(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The rigid plate does not walk yet (test above): the study reports the two that do, from
+    # their 4th stride (1-3 settle), and fails saying which case is missing.
+    from exo_pantoe_control import orchestrate
+
+    monkeypatch.setattr(orchestrate, "DYNAMIC_STUDY_READY", True)
+    argv = ["--compare", "--wearer", "dynamic", "--fast", "--strides", "4", "--out", str(tmp_path)]
+    assert main(argv) == 1
+    out, err = capsys.readouterr()
+    assert "not in the comparison: rigid_plate (the run failed" in out
+    assert "FAILED: hardware_node: latched fault" in err
+    for case in ("passive_toe", "active_toe"):
+        table = out.split(f"{case}: ankle mechanical work per stride [J]", 1)[1].splitlines()
+        rows = [ln.split("|")[0].strip() for ln in table[2:4]]
+        assert rows == ["4", "mean"], table[:4]
+    assert "note: the simulated wearer drives each joint" not in out
+    assert len(list(tmp_path.glob("compare_*.png"))) == 1

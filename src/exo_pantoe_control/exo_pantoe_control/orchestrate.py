@@ -249,12 +249,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_USAGE
+    failed: list[str] = []
     try:
         cases = [_scenario(args, name) for name in names]  # every case checked before a run
+        # The body's study goes on past a foot case that cannot walk (that is a result, said
+        # below); with the prescribed wearer every case walks, so a failure stops the run.
+        study = args.compare and all(dynamic_wearer(c) for c in cases)
         for case in cases:
             code, bag = run_one(args, case)
             if code != EXIT_OK:
-                return code
+                if not study:
+                    return code
+                failed.append(case.name)
+                continue
             assert bag is not None
             bags.append(bag)
     except (ScenarioError, OrchestrationError, DomainError) as exc:
@@ -263,8 +270,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("exo-pantoe-run: interrupted; nodes stopped", file=sys.stderr)
         return 130
+    if not bags:
+        return EXIT_FAILED
     if args.no_analysis:
-        return EXIT_OK
+        return EXIT_FAILED if failed else EXIT_OK
     # One run: beside its bag's data; a comparison: next to the three bags.
     plot = compare_path(Path(args.out), cases, stamp) if args.compare else bags[-1] / "energy.png"
     # The dynamic wearer's bags: strides and the ankle's work from the ground truth; the study
@@ -276,7 +285,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"plot: {plot}")
     if args.compare and not dynamic:
         print(COMPARE_NOTE)
-    return EXIT_OK if code == 0 else EXIT_FAILED
+    if failed:
+        print(
+            f"not in the comparison: {', '.join(failed)} (the run failed; its cause and bag "
+            "are above)"
+        )
+    return EXIT_OK if code == 0 and not failed else EXIT_FAILED
 
 
 __all__ = ["main"]
