@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 
 import pytest
@@ -184,3 +185,45 @@ def test_truncated_bag_names_the_repair_command(tmp_path, capsys):
     assert cli.main([str(bag)]) == 2
     err = capsys.readouterr().err
     assert f"run `exo-pantoe-bag repair {bag}`" in err and "Traceback" not in err
+
+
+def test_score_compares_the_events_with_the_bags_true_ones(tmp_path, capsys):
+    from exo_pantoe_control.gait_phase.events import Event
+    from exo_pantoe_control.gait_phase.offline import read_truth_events
+    from exo_pantoe_control.orchestration import scenario as scen
+    from exo_pantoe_control.orchestration.fast import run_fast
+
+    bag = tmp_path / "b"
+    assert run_fast(scen.load("active_toe").with_overrides(strides=3, seed=1), bag).failure == ""
+    truth = read_truth_events(bag)
+    order = [Event.HS, Event.FF, Event.MS, Event.HO, Event.TO]
+    assert [e for e, _ in truth[:10]] == order * 2
+    assert all(b > a for (_, a), (_, b) in itertools.pairwise(truth))
+    assert cli.main([str(bag), "--score", "-o", str(tmp_path / "events.csv")]) == 0
+    out = capsys.readouterr().out
+    rows = {r[0].strip(): r for r in (ln.split("|") for ln in out.splitlines()) if len(r) == 8}
+    assert set(rows) >= {"HS", "FF", "MS", "HO", "TO"}
+    heel = rows["HS"]
+    assert int(heel[1]) == sum(e == Event.HS for e, _ in truth) >= 3
+    # none false, and only the walk's first heel strike (t = 0, before any sample) missed
+    assert int(heel[2]) == 1 and int(heel[3]) == 0
+    assert float(heel[4]) < 50.0  # the attributed time within 50 ms of the truth
+
+
+def test_score_on_an_older_bag_uses_the_event_ticks_stamps(capsys):
+    from pathlib import Path
+
+    from exo_pantoe_control.gait_phase.offline import read_truth_events
+
+    bag = Path(__file__).resolve().parents[2] / "bags" / "reference" / "active_toe_seed1"
+    truth = read_truth_events(bag)  # recorded before event_time existed
+    assert len(truth) >= 10 and all(math.isfinite(t) for _, t in truth)
+    assert cli.main([str(bag), "--score", "-o", "/dev/null"]) == 0
+    assert "stamp median ms" in capsys.readouterr().out
+
+
+def test_score_needs_a_bag(tmp_path, capsys):
+    path = tmp_path / "s.csv"
+    path.write_text("time_s,heel_force,forefoot_force,toe_force\n0.0,1,1,1\n")
+    assert cli.main([str(path), "--score"]) == 2
+    assert "--score needs a bag" in capsys.readouterr().err

@@ -7,6 +7,7 @@ import math
 
 import pytest
 
+from exo_pantoe_control.gait_phase.events import Event
 from exo_pantoe_control.hardware.backend import BackendError, JointCommand, load_backend
 from exo_pantoe_sim.backend import SimBackend
 from exo_pantoe_sim.sensors import DEFAULT_SENSORS
@@ -240,3 +241,21 @@ def test_bus_readings_carry_the_battery_energy() -> None:
         assert energy > 0.0
         # every term matters at well above the tolerance (a missing one would show)
         assert min(parts[name]) > 1e-3 * energy, (name, parts[name])
+
+
+def test_the_ground_truth_gives_each_event_its_exact_time() -> None:
+    b = SimBackend()
+    b.configure({"seed": 3, "stride_cv": 0.02})
+    seen, t_prev = 0, 0.0
+    for _ in range(2500):
+        b.write(OPEN, 1e-3)
+        gt = b.read().ground_truth
+        assert gt is not None
+        if gt.event:
+            exact = b.wearer.event_times(gt.stride)[Event(gt.event)]
+            assert gt.event_time == exact and t_prev < exact <= b.time + 1e-12
+            seen += 1
+        else:
+            assert math.isnan(gt.event_time)
+        t_prev = b.time
+    assert seen >= 10  # two strides of HS, FF, MS, HO, TO

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 from typing import Any
@@ -190,7 +191,14 @@ def test_same_inputs_same_run_bit_for_bit() -> None:
             )
             trace.append(backend.read())
         runs.append(trace)
-    assert runs[0] == runs[1]
+    # bit for bit: the ground truth's floats as bytes (a NaN, as in event_time between events,
+    # never equals itself; its bytes do)
+    for a, b in zip(*runs, strict=True):
+        assert a.ground_truth is not None and b.ground_truth is not None
+        assert np.array(a.ground_truth).tobytes() == np.array(b.ground_truth).tobytes()
+        assert dataclasses.replace(a, ground_truth=None) == dataclasses.replace(
+            b, ground_truth=None
+        )
 
 
 def test_the_command_line_picks_the_wearer_and_refuses_the_study() -> None:
@@ -297,3 +305,23 @@ def test_the_study_goes_on_past_a_foot_case_that_cannot_walk(
         assert rows == ["4", "mean"], table[:4]
     assert "note: the simulated wearer drives each joint" not in out
     assert len(list(tmp_path.glob("compare_*.png"))) == 1
+
+
+def test_a_confirmed_mid_stance_keeps_the_valleys_time() -> None:
+    backend = _dynamic()
+    times: dict[int, list[tuple[float, float]]] = {}
+    for _ in range(2400):
+        backend.write(ZERO, 1e-3)
+        gt = backend.read().ground_truth
+        assert gt is not None
+        if gt.event:
+            times.setdefault(gt.event, []).append((gt.event_time, backend.dynamic.sim.data.time))
+        else:
+            assert math.isnan(gt.event_time)
+    assert set(times) == {1, 2, 3, 4, 5}
+    for event, pairs in times.items():
+        for marked, now in pairs:
+            if event == 3:  # MS: confirmed after the valley, 0.03 BW above it
+                assert now - 0.3 < marked < now - 0.001
+            else:
+                assert marked == pytest.approx(now, abs=1e-12)

@@ -72,3 +72,8 @@ float64 work_limits             # joint-limit constraints [J]
 float64 work_damping            # passive joint damping and springs [J]
 float64 work_contact            # ground contact, normal and friction (minus: dissipated) [J]
 float64 energy_change           # kinetic + potential energy of the body since the start [J]
+
+# When `event` is set, its true time can lie before this tick's stamp: the dynamic wearer's
+# mid-stance is confirmed after its load valley and keeps the valley's time. Bags recorded
+# before this field lack it.
+float64 event_time              # true time of `event` [s, HAL clock]; NaN when EVENT_NONE

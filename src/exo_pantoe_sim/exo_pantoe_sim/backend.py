@@ -20,11 +20,13 @@ marked on it. The prescribed wearer's impedance and variability parameters (`ank
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
 from exo_pantoe_control.common.params import ParamSpec, validate
 from exo_pantoe_control.device import DEVICE, DeviceDescription, DeviceError
+from exo_pantoe_control.gait_phase.events import Event
 from exo_pantoe_control.hardware.backend import (
     JOINTS,
     BackendError,
@@ -349,5 +351,6 @@ class SimBackend:
             heel_normal_force=s.heel_load,
             forefoot_normal_force=s.forefoot_load,
             toe_normal_force=s.toe_load,
+            event_time=self.wearer.event_times(s.stride)[Event(s.event)] if s.event else math.nan,
         )
         self._feedback = Feedback(time=self.time, joints=joints, foot=foot, ground_truth=truth)

@@ -18,6 +18,7 @@ a speed without a shipped reference gait, and a speed schedule (the body walks o
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -140,6 +141,7 @@ class DynamicWearer:
         self._sens = self.sim.data.sensordata
         self._mark(0.0)
         self._event_in_write = self._event
+        self._event_time_in_write = self._event_time
 
     # ---- stepping ------------------------------------------------------------------------
     def step(self, currents: Mapping[str, float | None], dt: float) -> int:
@@ -152,6 +154,7 @@ class DynamicWearer:
         n = int(self._pending / self.tick + 1e-9)
         self._pending -= n * self.tick
         self._event_in_write = 0
+        self._event_time_in_write = math.nan
         for _ in range(n):
             if self.ended:
                 break  # the body fell: it is not stepped again (its fault stays reported)
@@ -168,6 +171,7 @@ class DynamicWearer:
             self._mark(float(self.sim.data.time))
             if self._event:
                 self._event_in_write = self._event  # several in one write: the latest
+                self._event_time_in_write = self._event_time
         return n
 
     def _mark(self, t: float) -> None:
@@ -176,6 +180,7 @@ class DynamicWearer:
         total = float(sens[self._sole[0]] + sens[self._sole[1]])
         marked = self.events.update(t, max(heel, 0.0), max(fore, 0.0), max(total, 0.0))
         self._event = int(marked.event)
+        self._event_time = float(marked.event_time)
         self._phase = int(marked.phase)
         if marked.event == 1:  # HS
             self._strides += 1
@@ -231,9 +236,10 @@ class DynamicWearer:
             (head, d.qpos[sim.root_q], q[_BODY_COLS], tau[_BODY_COLS], tau * qd, book.settled_work)
         )
         ordered = values[self._gt_order].tolist()
-        return GroundTruth._make(
-            (self._phase, self._event_in_write, max(self._strides, 0), *ordered)
-        )
+        # event_time (the last field) not through the array: between events it stays the
+        # math.nan object, so two equal runs' ground truths compare equal
+        counts = (self._phase, self._event_in_write, max(self._strides, 0))
+        return GroundTruth._make((*counts, *ordered, self._event_time_in_write))
 
 
 # the body joints whose angle and wearer torque have fields of their own (the exo ankle's and
@@ -281,7 +287,9 @@ def _field_order(work_fields: list[str]) -> np.ndarray:
     ]
     if "work_exo_toe" in work_fields:  # the toe's own book, not _HEAD's placeholder
         names[_HEAD.index("work_exo_toe")] = ""
-    fields = GroundTruth._fields[3:]
+    if GroundTruth._fields[-1] != "event_time":
+        raise BodyError("ground truth: event_time must be GroundTruth's last field")
+    fields = GroundTruth._fields[3:-1]
     missing = set(fields) - set(names)
     if missing or len(set(names) - {""}) != len(names) - names.count(""):
         raise BodyError(f"ground truth: fields without a value: {sorted(missing)}")

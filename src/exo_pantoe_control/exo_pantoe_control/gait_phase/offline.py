@@ -16,6 +16,7 @@ from typing import Any
 
 from .detector import DetectedEvent, DetectorInput
 from .errors import OfflineInputError
+from .events import Event
 from .pairing import TickPairer
 
 CSV_COLUMNS = {
@@ -142,6 +143,38 @@ def read_bag(path: Path, use_toe: bool = False) -> Iterator[DetectorInput]:
                     yield out
     except AnyReaderError as exc:
         raise OfflineInputError(_unreadable(path, exc)) from exc
+
+
+TRUTH_TOPIC = "/exo/sim/ground_truth"
+
+
+def read_truth_events(path: Path) -> list[tuple[Event, float]]:
+    """The simulator's true events in a bag, (event, time [s]) in order: each at its
+    `event_time` (a late-confirmed mid-stance keeps its own, earlier time); a bag recorded
+    before that field existed gives the tick's stamp."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.highlevel.anyreader import AnyReaderError
+
+    if not path.exists():
+        raise OfflineInputError(f"{path}: no such file or directory")
+    out: list[tuple[Event, float]] = []
+    try:
+        with AnyReader([path]) as reader:
+            conns = [c for c in reader.connections if c.topic == TRUTH_TOPIC]
+            if not conns:
+                raise OfflineInputError(
+                    f"{path}: topic {TRUTH_TOPIC} is not in the bag (only a simulated run "
+                    "records the true events)"
+                )
+            for conn, _t, raw in reader.messages(connections=conns):
+                msg: Any = reader.deserialize(raw, conn.msgtype)
+                if not msg.event:
+                    continue
+                t = float(getattr(msg, "event_time", math.nan))
+                out.append((Event(int(msg.event)), t if math.isfinite(t) else _stamp(msg)))
+    except AnyReaderError as exc:
+        raise OfflineInputError(_unreadable(path, exc)) from exc
+    return out
 
 
 def _unreadable(path: Path, exc: Exception) -> str:

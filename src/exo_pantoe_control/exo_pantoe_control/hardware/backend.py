@@ -141,6 +141,8 @@ class GroundTruth(NamedTuple):
     work_damping: float = math.nan
     work_contact: float = math.nan
     energy_change: float = math.nan
+    # the true time of `event` [s]; NaN when no event (a late-confirmed MS keeps its own time)
+    event_time: float = math.nan
 
 
 @dataclass(frozen=True, slots=True)
