@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 import numpy.typing as npt
@@ -93,7 +94,12 @@ def test_the_books_close_per_stride_and_per_tick(case: str, device: bool) -> Non
     assert np.all(contact < -10.0)
     dev = total[:, names["device_ankle"]]
     if device:
-        assert np.all(np.abs(dev) > 1.0)
+        # the sine works both ways: its net work per stride can cancel (0.23 J in one
+        # rigid-plate stride of the optimised gait), its swing within each stride does not
+        # (measured 6.9-9.8 J)
+        edges = np.arange(STRIDES + 1) * GAIT.n
+        swing = [np.ptp(b.work[a : c + 1, names["device_ankle"]]) for a, c in pairwise(edges)]
+        assert np.all(np.asarray(swing) > 1.0) and np.any(np.abs(dev) > 1.0)
         if case != "rigid_plate":
             assert np.any(total[:, names["device_toe"]] != 0.0)
     else:
@@ -110,20 +116,19 @@ def test_dropping_the_contact_or_booking_with_start_velocity_breaks_the_closure(
         without = _per_stride(b, b.residual + contact) / _per_stride(b, b.positive)
         assert np.all(np.abs(without) > 0.05)  # the contact's dissipation is then unexplained
         # start-of-step velocity: a first-order error h F . dv / 2 per step, worse in every case
-        # (measured per tick 4.6 % vs 0.8 % active, 108 % vs 0.7 % rigid; per stride 0.7-0.8 %
-        # vs 0.06 % active, 1.0-2.4 % vs 0.04 % rigid) and beyond the test's limits on the rigid
-        # plate, whose sliding toe contact dissipates up to 1.3 J in a tick
+        # (measured on the optimised gait per tick 2.3 % vs 0.61 % active, 4.2 % vs 0.60 % rigid;
+        # per stride 0.74-0.79 % vs 0.056 % active, 0.72-1.01 % vs 0.049 % rigid; on the learning
+        # search's gait, whose rigid-plate toe contact slid and dissipated up to 1.3 J in a tick,
+        # 4.6 % vs 0.8 % active, 108 % vs 0.7 % rigid per tick, beyond the test's limits there)
         start = _walk(case, True, "start")
         mid_tick = np.max(_per_tick_over_flow(b, b.shadow))
         start_tick = np.max(_per_tick_over_flow(start, start.shadow))
-        assert start_tick > 4.0 * mid_tick
+        assert start_tick > 3.0 * mid_tick
         mid_stride = np.max(np.abs(_per_stride(b, b.residual)) / _per_stride(b, b.positive))
         start_stride = np.abs(_per_stride(start, start.residual)) / _per_stride(
             start, start.positive
         )
         assert np.all(start_stride > 5.0 * mid_stride)
-        if case == "rigid_plate":
-            assert start_tick > 0.05 and np.max(start_stride) > 0.01
 
 
 def test_device_work_is_the_applied_torque_times_the_joint_motion() -> None:

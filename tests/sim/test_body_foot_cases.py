@@ -12,7 +12,7 @@ import pytest
 
 from exo_pantoe_sim.body import params as body_params
 from exo_pantoe_sim.body import reference
-from exo_pantoe_sim.body.errors import BodyParameterError, RunEndedError
+from exo_pantoe_sim.body.errors import BodyParameterError
 from exo_pantoe_sim.body.mjcf import FOOT_CASES, WEARER_JOINTS, generate, sensor_names
 from exo_pantoe_sim.body.sim import BodySim, compile_model, walk
 
@@ -72,12 +72,12 @@ def test_cli_exports_each_foot_case(tmp_path: Path, case: str) -> None:
 
 def test_the_rigid_plate_walks_three_strides_and_its_toe_contacts_still_sense() -> None:
     g = reference.load(1.1)
-    # the shipped gait was learned with a toe joint: with the rigid plate the guide's x/z force
-    # passes 0.5 BW at 1.144 s (measured, docs/wearer.md), so the guide check is off here; the
-    # run's other checks (pelvis low, trunk pitch, MuJoCo instability) stay on
-    with pytest.raises(RunEndedError, match="guide_force"):
-        walk(BodySim(P, g, foot_case="rigid_plate"), 3 * g.n)
-    sim = BodySim(P, g, foot_case="rigid_plate", guide_limit=False)
+    # the shipped gait was found with a toe joint: with the rigid plate (no device) the
+    # optimised gait walks with every run check on until the guide's x/z force passes 0.5 BW
+    # at 8.031 s (measured, docs/wearer.md; the learning search's gait: at 1.144 s)
+    ended = walk(BodySim(P, g, foot_case="rigid_plate"), 9 * g.n, raise_on_end=False).ended
+    assert ended is not None and ended.cause == "guide_force" and 7.5 < ended.time < 8.5
+    sim = BodySim(P, g, foot_case="rigid_plate")
     tr = walk(sim, 3 * g.n)
     assert len(tr.t) == 3 * g.n
     assert np.all(tr.q[:, TOE] == 0.0) and np.all(tr.tau[:, TOE] == 0.0)  # welded: 0 column

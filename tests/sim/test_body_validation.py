@@ -89,14 +89,19 @@ def test_too_few_strides_is_refused() -> None:
 
 
 # the rows the shipped gait passes today (docs/wearer.md, "Validation"): a change that loses one
-# fails here; one that wins a row must add it. (The ankle moment peak, 1.512 N m/kg against
-# 1.5, was lost when the reference's ankle was kept inside Table I's range: docs/wearer.md.)
+# fails here; one that wins a row must add it. Since the trajectory optimisation
+# (body/optimise_gait.py) every row passes at 1.1 m/s.
 PASSING_ROWS = {
+    "GRF 1st peak",
     "GRF 2nd peak",
     "GRF maximum, any tick",
     "stance fraction (mean)",
+    "ankle moment RMS error vs S1",
+    "ankle moment peak",
+    "ankle positive work",
     "ankle negative work",
     "hip angle: max excess over S1 mean +- 2 SD",
+    "knee angle: max excess over S1 mean +- 2 SD",
     "guide |net work| / joint positive work",
     "guide integral |power| / joint positive work",
     "guide pitch torque RMS",
@@ -139,8 +144,10 @@ def test_the_shipped_gait_walks_21_strides_and_the_table_is_computed_bit_identic
 
 def test_the_table_does_not_depend_on_the_start_state(shipped_walk: tuple[Trace, Result]) -> None:
     # The walk about a given gait is an attracting orbit: a start 0.05 m/s faster with joint
-    # velocities 5 % higher changes no row's verdict and no value by more than 0.02 (measured:
-    # 0.006). So the fragility docs/wearer.md describes is in the search, not in the walk.
+    # velocities 5 % higher changes no row's verdict, no ratio or N m/kg value by more than 0.02
+    # (measured on the optimised gait: 0.003; pitch torque 0.015 N m) and the hip and knee
+    # excess by less than 0.15 deg (measured: 0.071, 0.051 deg; the learning search's gait:
+    # 0.006 on every row). So the fragility docs/wearer.md describes is in the search.
     import copy
 
     from exo_pantoe_sim.body import reference
@@ -156,22 +163,32 @@ def test_the_table_does_not_depend_on_the_start_state(shipped_walk: tuple[Trace,
     _, result = shipped_walk
     for a, b in zip(kicked.rows, result.rows, strict=True):
         assert a.ok == b.ok, a.name
-        assert a.value == pytest.approx(b.value, abs=0.02), a.name
+        assert a.value == pytest.approx(b.value, abs=0.15 if a.unit == "deg" else 0.02), a.name
 
 
-def test_the_search_reproduces_the_shipped_gait_bit_for_bit() -> None:
-    # docs/wearer.md: `exo-pantoe-sim find-gait` with the Settings defaults writes the shipped
-    # file from the packaged data and body file (provenance, start state and every row)
+def test_the_shipped_gait_is_rebuilt_from_its_base_and_decision_vector_bit_for_bit() -> None:
+    # docs/wearer.md: the shipped file is the trajectory optimisation's correction of the
+    # learning search's gait (`exo-pantoe-sim find-gait` with the Settings defaults, from the
+    # packaged data and body file); its header stores the decision vector, so the file is
+    # rebuilt here without the 14-minute search (`find-gait --optimise --generations 200`)
     from importlib import resources
 
+    from exo_pantoe_sim.body import reference
     from exo_pantoe_sim.body.find_gait import Settings, find
+    from exo_pantoe_sim.body.optimise_gait import Layout, decision_vector, rebuild
 
     shipped = (
         resources.files("exo_pantoe_sim.body")
         .joinpath("data", "reference_gait_1p1mps.csv")
         .read_text()
     )
-    assert find(P, 1.1, 1.149, settings=Settings(), log=lambda _: None).to_csv() == shipped
+    gait = reference.ReferenceGait.from_csv(shipped)
+    assert gait.provenance["source"].startswith("optimise_gait")
+    assert "CMA-ES" in gait.provenance["optimiser"] and "seed=1" in gait.provenance["optimiser"]
+    assert decision_vector(gait).shape == (Layout().size,)
+    assert "strides=14" in gait.provenance["base_settings"]
+    base = find(P, 1.1, 1.149, settings=Settings(), log=lambda _: None)
+    assert rebuild(base, gait) == shipped
 
 
 def test_settle_strides_walk_each_new_gait_before_it_is_learned_from() -> None:

@@ -178,11 +178,19 @@ def test_same_inputs_same_run_bit_for_bit() -> None:
     assert runs[0] == runs[1]
 
 
-def test_the_command_line_picks_the_wearer_and_refuses_the_study() -> None:
+def test_the_command_line_picks_the_wearer_and_refuses_the_study_while_not_ready(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The flag follows the body's validation verdict (tests/sim/test_body_validation.py; True
+    # since the 1.1 m/s gait passes every row): the refusal is checked with it off.
+    from exo_pantoe_control import orchestrate
+
     s = scen.load("active_toe").with_node_parameter("hardware_node", "sim.wearer", "dynamic")
     assert plant_parameters(s)["wearer"] == "dynamic"
     assert plant_parameters(scen.load("active_toe")).get("wearer", "prescribed") == "prescribed"
+    monkeypatch.setattr(orchestrate, "DYNAMIC_STUDY_READY", False)
     assert main(["--compare", "--wearer", "dynamic", "--fast"]) == 2
+    assert "has not passed its validation check" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("case", ["passive_toe", "active_toe"])

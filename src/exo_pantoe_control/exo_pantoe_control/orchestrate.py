@@ -21,8 +21,9 @@ from .orchestration.errors import OrchestrationError, ScenarioError
 
 # Issue 14: no Fig. 11 study may run on the dynamic wearer before its body passes issue 13's
 # validation check. tests/sim/test_body_validation.py holds this flag equal to the check's
-# verdict, so it cannot say "ready" while a row fails (or stay False once all pass).
-DYNAMIC_STUDY_READY = False
+# verdict, so it cannot say "ready" while a row fails (or stay False once all pass). True since
+# the trajectory-optimised 1.1 m/s gait passes every row (docs/wearer.md, "Validation").
+DYNAMIC_STUDY_READY = True
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2

@@ -11,8 +11,11 @@ exo-pantoe-sim validate [--speed 1.1] [--strides 21] [--gait FILE] [--report FIL
 exo-pantoe-sim find-gait --out FILE [--speed 1.1] [--stride-time 1.149] [--strides N] [--settle N]
         [--toe-flat [--toe-flat-window A B] [--toe-flat-max-pf DEG]] [--cop-bound] [--ff-gain G]
         [--stepped [--objective power|axis_power|force]]
+        [--optimise [--base-speed V] [--generations G] [--seed S] [--workers W] [--popsize L]]
     search a reference periodic gait (find_gait.py) and write it as a gait file; --toe-flat
-    starts from the toe-flat terminal stance (chain.py), --stepped runs find_stepped.
+    starts from the toe-flat terminal stance (chain.py), --stepped runs find_stepped;
+    --optimise then corrects that gait by trajectory optimisation (optimise_gait.py, CMA-ES),
+    or with --base-speed the gait shipped for that speed, retimed to --speed, --stride-time.
 exo-pantoe-sim filmstrip --out stride.png [--gif stride.gif] [--stride 3] [--instants 8]
     walk the shipped gait (no device) and draw one exo stride as sticks, GRF arrows and ankle
     torques (body/filmstrip.py); --gif animates it.
@@ -120,6 +123,13 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
         raise BodyError(f"--toe-flat-window {a} {b}: need 0 <= A < B <= 1 (of the leg's cycle)")
     if not 0.0 <= args.ff_gain <= 1.0:
         raise BodyError(f"--ff-gain {args.ff_gain}: must be in [0, 1]")
+    for name, value, low in (
+        ("--generations", args.generations, 0),
+        ("--workers", args.workers, 1),
+        ("--popsize", 4 if args.popsize is None else args.popsize, 4),
+    ):
+        if value < low:
+            raise BodyError(f"{name} {value}: must be >= {low}")
     if not 0.0 < args.toe_flat_max_pf <= 90.0:
         raise BodyError(f"--toe-flat-max-pf {args.toe_flat_max_pf}: must be in (0, 90] deg")
     settings = Settings(
@@ -132,7 +142,15 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
     )
     if args.strides is not None:
         settings = dataclasses.replace(settings, strides=args.strides)
-    if args.stepped:
+    if args.base_speed is not None:
+        from exo_pantoe_sim.body import reference
+
+        if not args.optimise:
+            raise BodyError("--base-speed: only with --optimise (it names the search's start)")
+        gait = reference.load(args.base_speed)
+        if abs(gait.speed - args.speed) > 1e-9 or gait.n != round(args.stride_time / p["tick"]):
+            gait = reference.time_scaled(gait, args.speed, args.stride_time)
+    elif args.stepped:
         steps = StepSettings(
             settle=args.settle if args.settle > 0 else StepSettings.settle,
             objective=args.objective,
@@ -140,6 +158,20 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
         gait = find_stepped(p, args.speed, args.stride_time, settings=settings, steps=steps)
     else:
         gait = find(p, args.speed, args.stride_time, settings=settings)
+    if args.optimise:
+        from exo_pantoe_sim.body.optimise_gait import Search, optimise
+
+        search = Search(
+            generations=args.generations,
+            seed=args.seed,
+            popsize=args.popsize,
+            workers=args.workers,
+        )
+        gait, res = optimise(p, gait, search=search)
+        print(
+            f"optimised: objective {res.history[0]:.4g} -> {res.value:.4g}, "
+            f"{res.evaluations} evaluations"
+        )
     Path(args.out).write_text(gait.to_csv())
     print(f"wrote {args.out}")
     return 0
@@ -280,6 +312,24 @@ def main(argv: list[str] | None = None) -> int:
                 "--stepped",
                 action="store_true",
                 help="step size per iteration on the orbit-measured objective (find_stepped)",
+            )
+            sp.add_argument(
+                "--optimise",
+                action="store_true",
+                help="correct the found gait by trajectory optimisation (optimise_gait.py)",
+            )
+            sp.add_argument(
+                "--base-speed",
+                type=float,
+                default=None,
+                help="with --optimise: start from the gait shipped for this speed, retimed to "
+                "--speed and --stride-time (instead of a learning search)",
+            )
+            sp.add_argument("--generations", type=int, default=60, help="CMA-ES generations")
+            sp.add_argument("--seed", type=int, default=1, help="CMA-ES seed")
+            sp.add_argument("--workers", type=int, default=2, help="processes (each a walk)")
+            sp.add_argument(
+                "--popsize", type=int, default=None, help="CMA-ES lambda (default 4 + 3 ln n)"
             )
     args = ap.parse_args(argv)
     try:

@@ -157,14 +157,21 @@ def load(speed: float = 1.1, path: str | Path | None = None) -> ReferenceGait:
     return ReferenceGait.from_csv(res.read_text())
 
 
-def time_scaled(gait: ReferenceGait, speed: float) -> ReferenceGait:
+def time_scaled(
+    gait: ReferenceGait, speed: float, stride_time: float | None = None
+) -> ReferenceGait:
     """The same stride path at another speed: time scaled by gait.speed / speed.
 
     Joint paths and the pelvis path are unchanged in space; velocities (and the start state's)
     scale with the speed and the feedforward is kept (a stated simplification, docs/wearer.md).
+    With `stride_time` the stride lasts that long instead (the speed model's stride time: the
+    joint paths are retimed to it and the guide path moves at `speed`, so the stride length
+    the joints make and the guide's no longer agree; the start of a search, optimise_gait).
     """
-    ratio = gait.speed / speed
+    ratio = gait.speed / speed if stride_time is None else stride_time / gait.stride_time
     n = max(round(gait.n * ratio), 10)
+    if stride_time is not None:
+        ratio = n / gait.n  # the ticks' ratio: velocities scale with what the grid holds
     old = np.arange(gait.n) / gait.n
     new = np.arange(n) / n
 
@@ -176,7 +183,11 @@ def time_scaled(gait: ReferenceGait, speed: float) -> ReferenceGait:
         )
 
     prov = dict(gait.provenance)
-    prov["time_scaled"] = f"from the {gait.speed} m/s gait by {ratio:.4f} (not re-optimised)"
+    prov["time_scaled"] = (
+        f"from the {gait.speed} m/s gait by {ratio:.4f} (not re-optimised)"
+        if stride_time is None
+        else f"from the {gait.speed} m/s gait retimed to {n} ticks ({ratio:.4f}) at {speed} m/s"
+    )
     return ReferenceGait(
         speed,
         gait.tick,

@@ -124,14 +124,25 @@ class Result:
         return "\n".join([head, *(r.line() for r in self.rows)])
 
 
-def evaluate(trace: Trace, p: BodyParams, tick: float) -> Result:
-    """The table of the validation check for one walk (strides 4-20 of the exo foot)."""
+def evaluate(
+    trace: Trace,
+    p: BodyParams,
+    tick: float,
+    *,
+    first: int = FIRST_STRIDE,
+    last: int = LAST_STRIDE,
+) -> Result:
+    """The table of the validation check for one walk (strides 4-20 of the exo foot; the
+    trajectory optimisation, body/optimise_gait.py, measures a shorter walk's `first`..`last`
+    with the same rows)."""
     nrm = normative()
     weight = p["body_mass"] * p["gravity"]  # BW of the wearer (normative data are per wearer)
     hs = heel_strikes(trace.grf[:, 0], tick)
-    if len(hs) < LAST_STRIDE + 1:
-        raise ValueError(f"walk has {max(len(hs) - 1, 0)} strides, need {LAST_STRIDE}")
-    strides = [(hs[i - 1], hs[i]) for i in range(FIRST_STRIDE, LAST_STRIDE + 1)]
+    if not 1 <= first <= last:
+        raise ValueError(f"strides {first}..{last}: need 1 <= first <= last")
+    if len(hs) < last + 1:
+        raise ValueError(f"walk has {max(len(hs) - 1, 0)} strides, need {last}")
+    strides = [(hs[i - 1], hs[i]) for i in range(first, last + 1)]
     mass = p["body_mass"]
     offset = p["pelvis_tilt_offset_deg"]
     grf, mom, hip, knee, stance, wpos, wneg, jpos, gnet, gabs = ([] for _ in range(10))

@@ -1,0 +1,169 @@
+"""The trajectory optimisation of the body's reference gait (body/optimise_gait.py).
+
+The optimiser on functions whose minimum is known, the decision vector's corrections on the
+reference arrays, and one short search on the body that must lower its objective. The full
+search and the shipped gait it made: tests/sim/test_body_validation.py.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from exo_pantoe_sim.body import params as body_params
+from exo_pantoe_sim.body import reference
+from exo_pantoe_sim.body.errors import BodyParameterError
+from exo_pantoe_sim.body.mjcf import WEARER_JOINTS
+from exo_pantoe_sim.body.optimise_gait import (
+    Layout,
+    Objective,
+    Search,
+    apply,
+    cma_es,
+    decision_vector,
+    optimise,
+    score,
+)
+
+P = body_params.load()
+
+
+def _ellipsoid(xs: np.ndarray) -> np.ndarray:
+    scale = 10.0 ** np.arange(xs.shape[1])  # condition number 1e10 over 6 axes
+    return np.sum(scale * (xs - 1.0) ** 2, axis=1)
+
+
+def test_cma_es_finds_an_ill_conditioned_minimum_and_is_seeded() -> None:
+    x0 = np.zeros(6)
+    a = cma_es(_ellipsoid, x0, 0.5, generations=350, seed=3, log=lambda _: None)
+    b = cma_es(_ellipsoid, x0, 0.5, generations=350, seed=3, log=lambda _: None)
+    c = cma_es(_ellipsoid, x0, 0.5, generations=5, seed=4, log=lambda _: None)
+    assert a.value < 1e-8 and np.allclose(a.x, 1.0, atol=1e-4)
+    assert a.value == b.value and np.array_equal(a.x, b.x)  # same seed, same search
+    assert not np.array_equal(c.x, a.x)
+    assert a.history[0] == pytest.approx(float(_ellipsoid(x0[None, :])[0]))
+    assert all(h1 <= h0 for h0, h1 in zip(a.history, a.history[1:], strict=False))
+    assert a.evaluations == 1 + 350 * (4 + int(3 * math.log(6)))
+
+
+@pytest.fixture(scope="module")
+def base() -> reference.ReferenceGait:
+    # the shipped 1.1 m/s gait's base: the learning search's gait (about 6 s)
+    from exo_pantoe_sim.body.find_gait import Settings, find
+
+    return find(P, 1.1, 1.149, settings=Settings(), log=lambda _: None)
+
+
+def test_a_zero_decision_vector_is_the_base_gait(base: reference.ReferenceGait) -> None:
+    g = apply(base, np.zeros(Layout().size))
+    assert np.allclose(g.q, base.q, atol=1e-12) and np.allclose(g.qd, base.qd, atol=1e-9)
+    assert np.allclose(g.ff, base.ff, atol=1e-9) and np.array_equal(g.guide, base.guide)
+    assert g.start is not None and base.start is not None
+    assert np.array_equal(g.start, base.start)
+
+
+def test_a_knee_coefficient_moves_both_knees_half_a_stride_apart(
+    base: reference.ReferenceGait,
+) -> None:
+    layout = Layout(warp=False)
+    x = np.zeros(layout.size)
+    m = layout.per_channel
+    x[m + 1] = 1.0  # the knee's cos(2 pi phi) term: +2 deg at the leg's heel strike
+    g = apply(base, x, layout)
+    kr, kl = WEARER_JOINTS.index("knee_r"), WEARER_JOINTS.index("knee_l")
+    dr, dl = g.q[:, kr] - base.q[:, kr], g.q[:, kl] - base.q[:, kl]
+    half = base.n // 2
+    assert dr[0] == pytest.approx(math.radians(2.0)) and dr[half] == pytest.approx(
+        -math.radians(2.0), abs=1e-4
+    )
+    assert np.allclose(np.roll(dl, -((base.n + 1) // 2)), dr, atol=1e-4)  # the left leg later
+    # the velocity correction is the angle correction's derivative
+    dv = (np.roll(dr, -1) - np.roll(dr, 1)) / (2 * base.tick)
+    assert np.allclose(g.qd[:, kr] - base.qd[:, kr], dv, atol=1e-4)
+    others = [i for i in range(8) if i not in (kr, kl)]
+    assert np.array_equal(g.q[:, others], base.q[:, others])
+
+
+def test_the_exo_ankle_term_acts_on_the_exo_leg_only_and_bad_vectors_are_refused(
+    base: reference.ReferenceGait,
+) -> None:
+    layout = Layout()
+    x = np.zeros(layout.size)
+    x[6 * layout.per_channel] = 1.0  # the exo ankle's constant feedforward term
+    g = apply(base, x, layout)
+    diff = g.ff - base.ff
+    assert np.allclose(diff[:, WEARER_JOINTS.index("ankle_r")], layout.ff_unit)
+    assert np.allclose(np.delete(diff, WEARER_JOINTS.index("ankle_r"), axis=1), 0.0)
+    with pytest.raises(BodyParameterError, match="expected 38 finite values"):
+        apply(base, np.zeros(5))
+    folding = np.zeros(layout.size)
+    folding[-1] = 20.0  # a warp's slope 1 - 2 pi 0.2 < 0: the cycle runs backwards
+    with pytest.raises(BodyParameterError, match="folds the cycle"):
+        apply(base, folding)
+    with pytest.raises(BodyParameterError, match="no decision_vector"):
+        decision_vector(base)
+
+
+def test_an_ended_walk_costs_more_than_any_walk_that_finishes(
+    base: reference.ReferenceGait,
+) -> None:
+    short = Objective(walk_strides=6, first=3, last=4)
+    ok = score(P, base, short)
+    layout = Layout()
+    x = np.zeros(layout.size)
+    x[layout.per_channel] = 15.0  # knees 30 deg more flexed throughout: the body sinks
+    fallen = score(P, apply(base, x, layout), short)
+    assert 0.0 < ok < 1e5
+    assert fallen >= 1e6
+
+
+def test_a_short_search_lowers_the_objective(base: reference.ReferenceGait) -> None:
+    short = Objective(walk_strides=6, first=3, last=4)
+    lines: list[str] = []
+    gait, res = optimise(
+        P,
+        base,
+        search=Search(generations=1, seed=1, popsize=6, workers=2),
+        objective=short,
+        log=lines.append,
+    )
+    assert res.evaluations == 7 and len(lines) == 2
+    assert res.value < res.history[0]  # the best of 6 beats the base
+    assert score(P, gait, short) == res.value  # the gait written is the point scored
+    assert np.array_equal(decision_vector(gait), res.x)
+    assert gait.provenance["evaluations"] == "7"
+    assert "CMA-ES" in gait.provenance["optimiser"] and "seed=1" in gait.provenance["optimiser"]
+
+
+def test_a_gait_retimed_to_a_stride_time_keeps_its_paths(base: reference.ReferenceGait) -> None:
+    # the 1.3 m/s search's start: the 1.1 gait retimed to the speed model's 1.057 s stride
+    g = reference.time_scaled(base, 1.3, 1.057)
+    assert g.n == 1057 and g.speed == 1.3
+    ratio = g.n / base.n
+    assert g.q[:, 1].max() == pytest.approx(base.q[:, 1].max(), abs=1e-3)  # same knee path
+    assert g.qd[:, 1].max() == pytest.approx(base.qd[:, 1].max() / ratio, rel=0.01)
+    assert g.start is not None and base.start is not None
+    assert np.allclose(g.start[8:], base.start[8:] / ratio)
+    assert "retimed to 1057 ticks" in g.provenance["time_scaled"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--optimise", "--generations", "-1"], "--generations -1: must be >= 0"),
+        (["--optimise", "--workers", "0"], "--workers 0: must be >= 1"),
+        (["--optimise", "--popsize", "2"], "--popsize 2: must be >= 4"),
+        (["--base-speed", "1.1"], "--base-speed: only with --optimise"),
+    ],
+)
+def test_find_gait_refuses_bad_optimise_options_before_searching(
+    argv: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from exo_pantoe_sim.body.cli import main
+
+    out = tmp_path / "g.csv"
+    assert main(["find-gait", "--out", str(out), "--strides", "0", *argv]) == 2
+    assert message in capsys.readouterr().err and not out.exists()
