@@ -266,3 +266,36 @@ def test_the_stepped_search_reproduces_the_shipped_0p9_gait_bit_for_bit() -> Non
         P, 0.9, 1.270, settings=Settings(ff_gain=0.5), steps=StepSettings(), log=lambda _: None
     )
     assert found.to_csv() == shipped
+
+
+# the rows the shipped 1.3 m/s gait passes (docs/wearer.md): its own gait, the 1.1 m/s gait
+# retimed to the speed model's 1.057 s stride and trajectory-optimised there
+PASSING_ROWS_1P3 = PASSING_ROWS - {"GRF 1st peak", "ankle moment RMS error vs S1"}
+
+
+def test_the_shipped_1p3_gait_walks_21_strides_with_its_rows() -> None:
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.sim import BodySim, walk
+
+    gait = reference.load(1.3)
+    assert gait.speed == 1.3 and gait.n == 1057 and "optimise_gait" in gait.provenance["source"]
+    result = evaluate(walk(BodySim(P, gait), int(21 * gait.n * 1.1)), P, TICK)
+    assert result.mean_speed == pytest.approx(1.3, abs=0.01)
+    assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_1P3
+
+
+def test_the_shipped_1p3_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
+    # `exo-pantoe-sim find-gait --optimise --base-speed 1.1 --speed 1.3 --stride-time 1.057
+    # --generations 200` (about 17 min); rebuilt here from the stored decision vector
+    from importlib import resources
+
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.optimise_gait import rebuild
+
+    shipped = (
+        resources.files("exo_pantoe_sim.body")
+        .joinpath("data", "reference_gait_1p3mps.csv")
+        .read_text()
+    )
+    base = reference.time_scaled(reference.load(1.1), 1.3, 1.057)
+    assert rebuild(base, reference.ReferenceGait.from_csv(shipped)) == shipped

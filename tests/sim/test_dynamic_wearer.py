@@ -31,7 +31,7 @@ def _dynamic(**params: Any) -> Any:
     ("params", "message"),
     [
         ({"free_limb": True}, "free_limb needs the prescribed wearer"),
-        ({"speed": 1.3}, r"speed 1\.3 m/s: no shipped reference gait"),
+        ({"speed": 1.5}, r"speed 1\.5 m/s: no shipped reference gait"),
         ({"speed_schedule": [0.0, 1.0, 5.0, 1.2]}, "speed_schedule needs the prescribed"),
         ({"strength": 2.0}, r"strength: 2\.0 is outside the allowed range \[0, 1\.5\]"),
     ],

@@ -79,7 +79,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     if args.gait:
         gait = reference.load(path=args.gait)
     else:
-        # the gait shipped for this speed if there is one (1.1, 0.9), else the 1.1 m/s gait
+        # the gait shipped for this speed if there is one (1.1, 0.9, 1.3), else the 1.1 m/s gait
         # time-scaled (docs/wearer.md)
         try:
             base = reference.load(args.speed)
@@ -243,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
                 "--speed",
                 type=float,
                 default=1.1,
-                help="m/s (the gait shipped for it, 1.1 or 0.9; others: the 1.1 gait time-scaled)",
+                help="m/s (its shipped gait: 1.1, 0.9, 1.3; others: the 1.1 gait time-scaled)",
             )
             sp.add_argument("--strides", type=int, default=21)
             sp.add_argument("--gait", default=None, help="gait file (default: the shipped one)")
