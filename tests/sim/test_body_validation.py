@@ -222,22 +222,9 @@ def test_find_gait_cli_passes_settle_and_refuses_a_negative_one(
     assert "settle=1" in gait.provenance["settings"]
 
 
-# the rows the shipped 0.9 m/s gait passes (docs/wearer.md, "0.9 and 1.3 m/s"): re-found with
-# the stepped search, not time-scaled
-PASSING_ROWS_0P9 = {
-    "GRF 1st peak",
-    "GRF 2nd peak",
-    "GRF maximum, any tick",
-    "stance fraction (mean)",
-    "ankle moment RMS error vs S1",
-    "ankle moment peak",
-    "ankle positive work",
-    "ankle negative work",
-    "hip angle: max excess over S1 mean +- 2 SD",
-    "guide |net work| / joint positive work",
-    "guide integral |power| / joint positive work",
-    "guide pitch torque RMS",
-}
+# the rows the shipped 0.9 m/s gait passes (docs/wearer.md, "0.9 m/s"): its own gait, the
+# 1.1 m/s gait retimed to the speed model's 1.270 s stride and trajectory-optimised there
+PASSING_ROWS_0P9 = PASSING_ROWS
 
 
 def test_the_shipped_0p9_gait_walks_21_strides_with_its_rows() -> None:
@@ -245,27 +232,42 @@ def test_the_shipped_0p9_gait_walks_21_strides_with_its_rows() -> None:
     from exo_pantoe_sim.body.sim import BodySim, walk
 
     gait = reference.load(0.9)
-    assert gait.speed == 0.9 and gait.n == 1270 and "find_stepped" in gait.provenance["source"]
+    assert gait.speed == 0.9 and gait.n == 1270 and "optimise_gait" in gait.provenance["source"]
     result = evaluate(walk(BodySim(P, gait), int(21 * gait.n * 1.1)), P, TICK)
     assert result.mean_speed == pytest.approx(0.9, abs=0.01)
     assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_0P9
 
 
-def test_the_stepped_search_reproduces_the_shipped_0p9_gait_bit_for_bit() -> None:
-    # `exo-pantoe-sim find-gait --stepped --ff-gain 0.5 --speed 0.9 --stride-time 1.270`
+def test_the_shipped_0p9_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
+    # `exo-pantoe-sim find-gait --optimise --base-speed 1.1 --speed 0.9 --stride-time 1.270
+    # --generations 200` (about 18 min); rebuilt here from the stored decision vector
     from importlib import resources
 
-    from exo_pantoe_sim.body.find_gait import Settings, StepSettings, find_stepped
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.optimise_gait import rebuild
 
     shipped = (
         resources.files("exo_pantoe_sim.body")
         .joinpath("data", "reference_gait_0p9mps.csv")
         .read_text()
     )
+    base = reference.time_scaled(reference.load(1.1), 0.9, 1.270)
+    assert rebuild(base, reference.ReferenceGait.from_csv(shipped)) == shipped
+
+
+def test_the_stepped_search_still_finds_the_earlier_0p9_gait_bit_for_bit() -> None:
+    # `exo-pantoe-sim find-gait --stepped --ff-gain 0.5 --speed 0.9 --stride-time 1.270`: the
+    # 0.9 m/s gait shipped before the trajectory optimisation (13 of 14 rows; docs/wearer.md),
+    # held by the SHA-256 of that file (git history has it)
+    import hashlib
+
+    from exo_pantoe_sim.body.find_gait import Settings, StepSettings, find_stepped
+
     found = find_stepped(
         P, 0.9, 1.270, settings=Settings(ff_gain=0.5), steps=StepSettings(), log=lambda _: None
     )
-    assert found.to_csv() == shipped
+    digest = hashlib.sha256(found.to_csv().encode()).hexdigest()
+    assert digest == "8535c559c18e8eae8da336d1b7316c6d0f60d3182c8f0124647c57d3ccd9d03d"
 
 
 # the rows the shipped 1.3 m/s gait passes (docs/wearer.md): its own gait, the 1.1 m/s gait

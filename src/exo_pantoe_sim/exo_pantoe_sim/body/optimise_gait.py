@@ -105,7 +105,6 @@ def apply(base: ReferenceGait, x: Array, layout: Layout = Layout()) -> Reference
     grid = np.arange(n) / n
     q, qd, ff = base.q.copy(), base.qd.copy(), base.ff.copy()
     m = layout.per_channel
-    k = 0
     warp = x[-3:] * layout.warp_unit if layout.warp else np.zeros(3)
     for li, leg in enumerate(LEGS):
         phi = (grid + 0.5 * li) % 1.0  # the leg's own cycle
