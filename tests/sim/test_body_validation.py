@@ -89,14 +89,19 @@ def test_too_few_strides_is_refused() -> None:
 
 
 # the rows the shipped gait passes today (docs/wearer.md, "Validation"): a change that loses one
-# fails here; one that wins a row must add it. (The ankle moment peak, 1.512 N m/kg against
-# 1.5, was lost when the reference's ankle was kept inside Table I's range: docs/wearer.md.)
+# fails here; one that wins a row must add it. Since the trajectory optimisation
+# (body/optimise_gait.py) every row passes at 1.1 m/s.
 PASSING_ROWS = {
+    "GRF 1st peak",
     "GRF 2nd peak",
     "GRF maximum, any tick",
     "stance fraction (mean)",
+    "ankle moment RMS error vs S1",
+    "ankle moment peak",
+    "ankle positive work",
     "ankle negative work",
     "hip angle: max excess over S1 mean +- 2 SD",
+    "knee angle: max excess over S1 mean +- 2 SD",
     "guide |net work| / joint positive work",
     "guide integral |power| / joint positive work",
     "guide pitch torque RMS",
@@ -139,8 +144,10 @@ def test_the_shipped_gait_walks_21_strides_and_the_table_is_computed_bit_identic
 
 def test_the_table_does_not_depend_on_the_start_state(shipped_walk: tuple[Trace, Result]) -> None:
     # The walk about a given gait is an attracting orbit: a start 0.05 m/s faster with joint
-    # velocities 5 % higher changes no row's verdict and no value by more than 0.02 (measured:
-    # 0.006). So the fragility docs/wearer.md describes is in the search, not in the walk.
+    # velocities 5 % higher changes no row's verdict, no ratio or N m/kg value by more than 0.02
+    # (measured on the optimised gait: 0.003; pitch torque 0.015 N m) and the hip and knee
+    # excess by less than 0.15 deg (measured: 0.071, 0.051 deg; the learning search's gait:
+    # 0.006 on every row). So the fragility docs/wearer.md describes is in the search.
     import copy
 
     from exo_pantoe_sim.body import reference
@@ -156,22 +163,32 @@ def test_the_table_does_not_depend_on_the_start_state(shipped_walk: tuple[Trace,
     _, result = shipped_walk
     for a, b in zip(kicked.rows, result.rows, strict=True):
         assert a.ok == b.ok, a.name
-        assert a.value == pytest.approx(b.value, abs=0.02), a.name
+        assert a.value == pytest.approx(b.value, abs=0.15 if a.unit == "deg" else 0.02), a.name
 
 
-def test_the_search_reproduces_the_shipped_gait_bit_for_bit() -> None:
-    # docs/wearer.md: `exo-pantoe-sim find-gait` with the Settings defaults writes the shipped
-    # file from the packaged data and body file (provenance, start state and every row)
+def test_the_shipped_gait_is_rebuilt_from_its_base_and_decision_vector_bit_for_bit() -> None:
+    # docs/wearer.md: the shipped file is the trajectory optimisation's correction of the
+    # learning search's gait (`exo-pantoe-sim find-gait` with the Settings defaults, from the
+    # packaged data and body file); its header stores the decision vector, so the file is
+    # rebuilt here without the 14-minute search (`find-gait --optimise --generations 200`)
     from importlib import resources
 
+    from exo_pantoe_sim.body import reference
     from exo_pantoe_sim.body.find_gait import Settings, find
+    from exo_pantoe_sim.body.optimise_gait import Layout, decision_vector, rebuild
 
     shipped = (
         resources.files("exo_pantoe_sim.body")
         .joinpath("data", "reference_gait_1p1mps.csv")
         .read_text()
     )
-    assert find(P, 1.1, 1.149, settings=Settings(), log=lambda _: None).to_csv() == shipped
+    gait = reference.ReferenceGait.from_csv(shipped)
+    assert gait.provenance["source"].startswith("optimise_gait")
+    assert "CMA-ES" in gait.provenance["optimiser"] and "seed=1" in gait.provenance["optimiser"]
+    assert decision_vector(gait).shape == (Layout().size,)
+    assert "strides=14" in gait.provenance["base_settings"]
+    base = find(P, 1.1, 1.149, settings=Settings(), log=lambda _: None)
+    assert rebuild(base, gait) == shipped
 
 
 def test_settle_strides_walk_each_new_gait_before_it_is_learned_from() -> None:
@@ -205,22 +222,9 @@ def test_find_gait_cli_passes_settle_and_refuses_a_negative_one(
     assert "settle=1" in gait.provenance["settings"]
 
 
-# the rows the shipped 0.9 m/s gait passes (docs/wearer.md, "0.9 and 1.3 m/s"): re-found with
-# the stepped search, not time-scaled
-PASSING_ROWS_0P9 = {
-    "GRF 1st peak",
-    "GRF 2nd peak",
-    "GRF maximum, any tick",
-    "stance fraction (mean)",
-    "ankle moment RMS error vs S1",
-    "ankle moment peak",
-    "ankle positive work",
-    "ankle negative work",
-    "hip angle: max excess over S1 mean +- 2 SD",
-    "guide |net work| / joint positive work",
-    "guide integral |power| / joint positive work",
-    "guide pitch torque RMS",
-}
+# the rows the shipped 0.9 m/s gait passes (docs/wearer.md, "0.9 m/s"): its own gait, the
+# 1.1 m/s gait retimed to the speed model's 1.270 s stride and trajectory-optimised there
+PASSING_ROWS_0P9 = PASSING_ROWS
 
 
 def test_the_shipped_0p9_gait_walks_21_strides_with_its_rows() -> None:
@@ -228,24 +232,72 @@ def test_the_shipped_0p9_gait_walks_21_strides_with_its_rows() -> None:
     from exo_pantoe_sim.body.sim import BodySim, walk
 
     gait = reference.load(0.9)
-    assert gait.speed == 0.9 and gait.n == 1270 and "find_stepped" in gait.provenance["source"]
+    assert gait.speed == 0.9 and gait.n == 1270 and "optimise_gait" in gait.provenance["source"]
     result = evaluate(walk(BodySim(P, gait), int(21 * gait.n * 1.1)), P, TICK)
     assert result.mean_speed == pytest.approx(0.9, abs=0.01)
     assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_0P9
 
 
-def test_the_stepped_search_reproduces_the_shipped_0p9_gait_bit_for_bit() -> None:
-    # `exo-pantoe-sim find-gait --stepped --ff-gain 0.5 --speed 0.9 --stride-time 1.270`
+def test_the_shipped_0p9_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
+    # `exo-pantoe-sim find-gait --optimise --base-speed 1.1 --speed 0.9 --stride-time 1.270
+    # --generations 200` (about 18 min); rebuilt here from the stored decision vector
     from importlib import resources
 
-    from exo_pantoe_sim.body.find_gait import Settings, StepSettings, find_stepped
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.optimise_gait import rebuild
 
     shipped = (
         resources.files("exo_pantoe_sim.body")
         .joinpath("data", "reference_gait_0p9mps.csv")
         .read_text()
     )
+    base = reference.time_scaled(reference.load(1.1), 0.9, 1.270)
+    assert rebuild(base, reference.ReferenceGait.from_csv(shipped)) == shipped
+
+
+def test_the_stepped_search_still_finds_the_earlier_0p9_gait_bit_for_bit() -> None:
+    # `exo-pantoe-sim find-gait --stepped --ff-gain 0.5 --speed 0.9 --stride-time 1.270`: the
+    # 0.9 m/s gait shipped before the trajectory optimisation (13 of 14 rows; docs/wearer.md),
+    # held by the SHA-256 of that file (git history has it)
+    import hashlib
+
+    from exo_pantoe_sim.body.find_gait import Settings, StepSettings, find_stepped
+
     found = find_stepped(
         P, 0.9, 1.270, settings=Settings(ff_gain=0.5), steps=StepSettings(), log=lambda _: None
     )
-    assert found.to_csv() == shipped
+    digest = hashlib.sha256(found.to_csv().encode()).hexdigest()
+    assert digest == "8535c559c18e8eae8da336d1b7316c6d0f60d3182c8f0124647c57d3ccd9d03d"
+
+
+# the rows the shipped 1.3 m/s gait passes (docs/wearer.md): its own gait, the 1.1 m/s gait
+# retimed to the speed model's 1.057 s stride and trajectory-optimised there
+PASSING_ROWS_1P3 = PASSING_ROWS - {"GRF 1st peak", "ankle moment RMS error vs S1"}
+
+
+def test_the_shipped_1p3_gait_walks_21_strides_with_its_rows() -> None:
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.sim import BodySim, walk
+
+    gait = reference.load(1.3)
+    assert gait.speed == 1.3 and gait.n == 1057 and "optimise_gait" in gait.provenance["source"]
+    result = evaluate(walk(BodySim(P, gait), int(21 * gait.n * 1.1)), P, TICK)
+    assert result.mean_speed == pytest.approx(1.3, abs=0.01)
+    assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_1P3
+
+
+def test_the_shipped_1p3_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
+    # `exo-pantoe-sim find-gait --optimise --base-speed 1.1 --speed 1.3 --stride-time 1.057
+    # --generations 200` (about 17 min); rebuilt here from the stored decision vector
+    from importlib import resources
+
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.optimise_gait import rebuild
+
+    shipped = (
+        resources.files("exo_pantoe_sim.body")
+        .joinpath("data", "reference_gait_1p3mps.csv")
+        .read_text()
+    )
+    base = reference.time_scaled(reference.load(1.1), 1.3, 1.057)
+    assert rebuild(base, reference.ReferenceGait.from_csv(shipped)) == shipped
