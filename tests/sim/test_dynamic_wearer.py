@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 from typing import Any
@@ -185,20 +184,19 @@ def test_same_inputs_same_run_bit_for_bit() -> None:
     for _ in range(2):
         backend = _dynamic()
         trace = []
-        for k in range(400):
+        for k in range(1300):  # into the exo foot's swing (its centre of pressure NaN)
             backend.write(
                 {j: JointCommand(0.4 * math.sin(0.01 * k)) for j in ("ankle", "toe")}, 1e-3
             )
             trace.append(backend.read())
         runs.append(trace)
-    # bit for bit: the ground truth's floats as bytes (a NaN, as in event_time between events,
-    # never equals itself; its bytes do)
+    assert any(math.isnan(fb.ground_truth.center_of_pressure) for fb in runs[0])
+    # bit for bit: the ground truth's floats as bytes (NaN payloads included) ...
     for a, b in zip(*runs, strict=True):
         assert a.ground_truth is not None and b.ground_truth is not None
         assert np.array(a.ground_truth).tobytes() == np.array(b.ground_truth).tobytes()
-        assert dataclasses.replace(a, ground_truth=None) == dataclasses.replace(
-            b, ground_truth=None
-        )
+    # ... and equal as objects, NaNs too (the ground truth's NaNs are the math.nan object)
+    assert runs[0] == runs[1]
 
 
 def test_the_command_line_picks_the_wearer_and_refuses_the_study_while_not_ready(

@@ -235,9 +235,9 @@ class DynamicWearer:
         values = np.concatenate(
             (head, d.qpos[sim.root_q], q[_BODY_COLS], tau[_BODY_COLS], tau * qd, book.settled_work)
         )
-        ordered = values[self._gt_order].tolist()
-        # event_time (the last field) not through the array: between events it stays the
-        # math.nan object, so two equal runs' ground truths compare equal
+        # a NaN (the centre of pressure in swing) becomes the math.nan object again, so that
+        # two equal runs' ground truths compare equal (a tuple compares NaN by identity)
+        ordered = [math.nan if math.isnan(v) else v for v in values[self._gt_order].tolist()]
         counts = (self._phase, self._event_in_write, max(self._strides, 0))
         return GroundTruth._make((*counts, *ordered, self._event_time_in_write))
 
