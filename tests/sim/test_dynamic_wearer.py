@@ -314,7 +314,7 @@ def test_the_study_goes_on_past_a_foot_case_that_cannot_walk(
 def test_a_confirmed_mid_stance_keeps_the_valleys_time() -> None:
     backend = _dynamic()
     times: dict[int, list[tuple[float, float]]] = {}
-    for _ in range(2400):
+    for _ in range(4700):  # 4 strides
         backend.write(ZERO, 1e-3)
         gt = backend.read().ground_truth
         assert gt is not None
@@ -330,4 +330,4 @@ def test_a_confirmed_mid_stance_keeps_the_valleys_time() -> None:
             else:
                 assert marked == pytest.approx(now, abs=1e-12)
     late = [now - marked for marked, now in times[3]]
-    assert sum(d > 0.001 for d in late) >= len(late) - 1  # all but a start transient confirmed
+    assert len(late) >= 4 and sum(d > 0.001 for d in late) >= len(late) - 1  # all but the start's
