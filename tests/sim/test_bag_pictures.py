@@ -56,14 +56,17 @@ def test_the_command_draws_several_bags_and_a_gif(dynamic_bag: Path, tmp_path: P
 
 
 def test_a_run_that_ended_early_is_drawn_as_a_partial_stride(tmp_path: Path) -> None:
-    # the rigid plate ends at the HAL's fault in its first push-off (docs/wearer.md)
+    # the rigid plate ends at the HAL's fault in its second push-off on the optimised gait
+    # (1.82 s; docs/wearer.md): stride 0 is whole, stride 1 partial (752 ms), no stride 2
     s = scen.load("rigid_plate").with_overrides(strides=1, seed=5)
     bag = tmp_path / "rigid"
     run_fast(s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), bag)
-    strip = read_stride(StickFigure(params.load()), bag, stride=0, instants=4)
+    whole = read_stride(StickFigure(params.load()), bag, stride=0, instants=4)
+    assert "partial" not in whole.label
+    strip = read_stride(StickFigure(params.load()), bag, stride=1, instants=4)
     assert "partial stride" in strip.label
-    with pytest.raises(BodyError, match="no stride 1"):
-        read_stride(StickFigure(params.load()), bag, stride=1, instants=4)
+    with pytest.raises(BodyError, match="no stride 2"):
+        read_stride(StickFigure(params.load()), bag, stride=2, instants=4)
 
 
 def test_a_prescribed_or_old_bag_is_refused_naming_why(tmp_path: Path) -> None:

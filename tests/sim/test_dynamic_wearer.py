@@ -210,17 +210,19 @@ def test_nominal_walking_on_the_body_latches_no_safety_fault(case: str, tmp_path
     assert max(abs(m.joint_velocity) for m in msgs["/exo/ankle/sea_state"]) < 8.0
 
 
-def test_the_rigid_plate_is_stopped_by_the_safety_layer_at_its_first_push_off(
+def test_the_rigid_plate_is_stopped_by_the_safety_layer_at_its_second_push_off(
     tmp_path: Path,
 ) -> None:
-    # Found building this (docs/wearer.md): with the toe welded, the gait learned with a toe
-    # joint pivots the plate on its tip and the exo ankle passes the device's 8 rad/s at the
-    # first push-off. When a rigid-plate gait exists this test must say so.
+    # Found building this (docs/wearer.md): with the toe welded, the gait found with a toe
+    # joint pivots the plate on its tip and the exo ankle passes the device's 8 rad/s at a
+    # push-off: the first (0.69 s) on the learning search's gait, the second (1.82 s) on the
+    # trajectory-optimised one. When a rigid-plate gait exists this test must say so.
     s = scen.load("rigid_plate").with_overrides(strides=1, seed=2)
     result = run_fast(
         s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), tmp_path / "b"
     )
     assert "FAULT_LIMIT: joint velocity" in result.failure
+    assert 1.6 < result.sim_time < 2.0
     truth = read_msgs(tmp_path / "b", ["/exo/sim/ground_truth"])["/exo/sim/ground_truth"]
     assert len(truth) > 500 and all(m.toe_angle == 0.0 for m in truth)
 
