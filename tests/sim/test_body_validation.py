@@ -272,7 +272,7 @@ def test_the_stepped_search_still_finds_the_earlier_0p9_gait_bit_for_bit() -> No
 
 # the rows the shipped 1.3 m/s gait passes (docs/wearer.md): its own gait, the 1.1 m/s gait
 # retimed to the speed model's 1.057 s stride and trajectory-optimised there
-PASSING_ROWS_1P3 = PASSING_ROWS - {"GRF 1st peak", "ankle moment RMS error vs S1"}
+PASSING_ROWS_1P3 = PASSING_ROWS - {"ankle moment RMS error vs S1"}
 
 
 def test_the_shipped_1p3_gait_walks_21_strides_with_its_rows() -> None:
@@ -288,7 +288,7 @@ def test_the_shipped_1p3_gait_walks_21_strides_with_its_rows() -> None:
 
 def test_the_shipped_1p3_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
     # `exo-pantoe-sim find-gait --optimise --base-speed 1.1 --speed 1.3 --stride-time 1.057
-    # --generations 200` (about 17 min); rebuilt here from the stored decision vector
+    # --generations 300` (about 23 min); rebuilt here from the stored decision vector
     from importlib import resources
 
     from exo_pantoe_sim.body import reference
