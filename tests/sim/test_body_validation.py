@@ -227,31 +227,48 @@ def test_find_gait_cli_passes_settle_and_refuses_a_negative_one(
 PASSING_ROWS_0P9 = PASSING_ROWS
 
 
-def test_the_shipped_0p9_gait_walks_21_strides_with_its_rows() -> None:
+# the rows the shipped 1.3 m/s gait passes (docs/wearer.md): its own gait, the 1.1 m/s gait
+# retimed to the speed model's 1.057 s stride and trajectory-optimised there
+PASSING_ROWS_1P3 = PASSING_ROWS - {"ankle moment RMS error vs S1"}
+
+
+# The other speeds' gaits: the 1.1 m/s gait retimed to the speed model's stride there and
+# trajectory-optimised (`exo-pantoe-sim find-gait --optimise --base-speed 1.1 --speed V
+# --stride-time T --generations G`: 0.9 m/s 200 generations, about 18 min; 1.3 m/s 300, about
+# 23 min), with the rows each passes (docs/wearer.md)
+OTHER_SPEEDS = [
+    pytest.param(0.9, 1.270, "reference_gait_0p9mps.csv", PASSING_ROWS_0P9, id="0.9"),
+    pytest.param(1.3, 1.057, "reference_gait_1p3mps.csv", PASSING_ROWS_1P3, id="1.3"),
+]
+
+
+@pytest.mark.parametrize(("speed", "stride_time", "name", "rows"), OTHER_SPEEDS)
+def test_the_shipped_gait_walks_21_strides_with_its_rows(
+    speed: float, stride_time: float, name: str, rows: set[str]
+) -> None:
     from exo_pantoe_sim.body import reference
     from exo_pantoe_sim.body.sim import BodySim, walk
 
-    gait = reference.load(0.9)
-    assert gait.speed == 0.9 and gait.n == 1270 and "optimise_gait" in gait.provenance["source"]
+    gait = reference.load(speed)
+    assert gait.speed == speed and gait.n == round(stride_time / TICK)
+    assert "optimise_gait" in gait.provenance["source"]
     result = evaluate(walk(BodySim(P, gait), int(21 * gait.n * 1.1)), P, TICK)
-    assert result.mean_speed == pytest.approx(0.9, abs=0.01)
-    assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_0P9
+    assert result.mean_speed == pytest.approx(speed, abs=0.01)
+    assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == rows
 
 
-def test_the_shipped_0p9_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
-    # `exo-pantoe-sim find-gait --optimise --base-speed 1.1 --speed 0.9 --stride-time 1.270
-    # --generations 200` (about 18 min); rebuilt here from the stored decision vector
+@pytest.mark.parametrize(("speed", "stride_time", "name", "rows"), OTHER_SPEEDS)
+def test_the_shipped_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit(
+    speed: float, stride_time: float, name: str, rows: set[str]
+) -> None:
+    # rebuilt from the stored decision vector, without the search
     from importlib import resources
 
     from exo_pantoe_sim.body import reference
     from exo_pantoe_sim.body.optimise_gait import rebuild
 
-    shipped = (
-        resources.files("exo_pantoe_sim.body")
-        .joinpath("data", "reference_gait_0p9mps.csv")
-        .read_text()
-    )
-    base = reference.time_scaled(reference.load(1.1), 0.9, 1.270)
+    shipped = resources.files("exo_pantoe_sim.body").joinpath("data", name).read_text()
+    base = reference.time_scaled(reference.load(1.1), speed, stride_time)
     assert rebuild(base, reference.ReferenceGait.from_csv(shipped)) == shipped
 
 
@@ -268,36 +285,3 @@ def test_the_stepped_search_still_finds_the_earlier_0p9_gait_bit_for_bit() -> No
     )
     digest = hashlib.sha256(found.to_csv().encode()).hexdigest()
     assert digest == "8535c559c18e8eae8da336d1b7316c6d0f60d3182c8f0124647c57d3ccd9d03d"
-
-
-# the rows the shipped 1.3 m/s gait passes (docs/wearer.md): its own gait, the 1.1 m/s gait
-# retimed to the speed model's 1.057 s stride and trajectory-optimised there
-PASSING_ROWS_1P3 = PASSING_ROWS - {"ankle moment RMS error vs S1"}
-
-
-def test_the_shipped_1p3_gait_walks_21_strides_with_its_rows() -> None:
-    from exo_pantoe_sim.body import reference
-    from exo_pantoe_sim.body.sim import BodySim, walk
-
-    gait = reference.load(1.3)
-    assert gait.speed == 1.3 and gait.n == 1057 and "optimise_gait" in gait.provenance["source"]
-    result = evaluate(walk(BodySim(P, gait), int(21 * gait.n * 1.1)), P, TICK)
-    assert result.mean_speed == pytest.approx(1.3, abs=0.01)
-    assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_1P3
-
-
-def test_the_shipped_1p3_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
-    # `exo-pantoe-sim find-gait --optimise --base-speed 1.1 --speed 1.3 --stride-time 1.057
-    # --generations 300` (about 23 min); rebuilt here from the stored decision vector
-    from importlib import resources
-
-    from exo_pantoe_sim.body import reference
-    from exo_pantoe_sim.body.optimise_gait import rebuild
-
-    shipped = (
-        resources.files("exo_pantoe_sim.body")
-        .joinpath("data", "reference_gait_1p3mps.csv")
-        .read_text()
-    )
-    base = reference.time_scaled(reference.load(1.1), 1.3, 1.057)
-    assert rebuild(base, reference.ReferenceGait.from_csv(shipped)) == shipped

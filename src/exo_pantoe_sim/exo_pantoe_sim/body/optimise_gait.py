@@ -29,7 +29,8 @@ from __future__ import annotations
 
 import math
 import multiprocessing
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -303,22 +304,9 @@ def optimise(
     base = canonical(base)
     work = (p, base, layout, objective)
     x0 = np.zeros(layout.size)
-    if search.workers > 1:
-        ctx = multiprocessing.get_context("fork")
-        with ctx.Pool(search.workers, initializer=_init_worker, initargs=(work,)) as pool:
-            res = cma_es(
-                lambda xs: np.array(pool.map(_evaluate, list(xs))),
-                x0,
-                search.sigma0,
-                generations=search.generations,
-                seed=search.seed,
-                popsize=search.popsize,
-                log=log,
-            )
-    else:
-        _init_worker(work)
+    with _evaluator(search.workers, work) as evaluate_all:
         res = cma_es(
-            lambda xs: np.array([_evaluate(x) for x in xs]),
+            evaluate_all,
             x0,
             search.sigma0,
             generations=search.generations,
@@ -329,6 +317,21 @@ def optimise(
     gait = apply(base, res.x, layout)
     gait.provenance = provenance(base, res, search, layout, objective)
     return gait, res
+
+
+@contextmanager
+def _evaluator(
+    workers: int, work: tuple[BodyParams, ReferenceGait, Layout, Objective]
+) -> Iterator[Callable[[Array], Array]]:
+    """Objective values of a generation's candidates, in `workers` forked processes (each an
+    independent walk) or in this one."""
+    if workers > 1:
+        ctx = multiprocessing.get_context("fork")
+        with ctx.Pool(workers, initializer=_init_worker, initargs=(work,)) as pool:
+            yield lambda xs: np.array(pool.map(_evaluate, list(xs)))
+    else:
+        _init_worker(work)
+        yield lambda xs: np.array([_evaluate(x) for x in xs])
 
 
 def canonical(gait: ReferenceGait) -> ReferenceGait:
