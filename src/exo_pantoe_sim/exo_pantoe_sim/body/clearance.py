@@ -23,62 +23,43 @@ import numpy as np
 import numpy.typing as npt
 
 from exo_pantoe_sim.body.errors import BodyError
-from exo_pantoe_sim.body.mjcf import LEGS, ROOT_JOINTS, WEARER_JOINTS
+from exo_pantoe_sim.body.mjcf import LEGS, WEARER_JOINTS
 from exo_pantoe_sim.body.params import BodyParams
+from exo_pantoe_sim.body.reference import _FootKinematics
 from exo_pantoe_sim.body.validation import CONTACT_THRESHOLD, MIN_SWING
 
 Array = npt.NDArray[np.float64]
 SWING_WINDOW = (0.2, 0.8)  # fraction of each swing searched for the minimum
 
 
-class ToeHeight:
+class ToeHeight(_FootKinematics):
     """Forward kinematics of the body model: the forefoot's lowest point for recorded poses."""
 
     def __init__(self, params: BodyParams) -> None:
-        from exo_pantoe_sim.body.sim import _mujoco, compile_model
-
-        mj = _mujoco()
-        self.mj = mj
-        self.m = compile_model(params)
-        self.d = mj.MjData(self.m)
-        m = self.m
-        joint = {
-            j: int(m.jnt_qposadr[mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, j)])
-            for j in (*WEARER_JOINTS, *ROOT_JOINTS)
-        }
-        self.joint_adr = np.array([joint[j] for j in WEARER_JOINTS])
-        self.root_adr = np.array([joint[j] for j in ROOT_JOINTS])
-        self.toe_adr = {leg: joint[f"toe_{leg}"] for leg in LEGS}
-        contact = [i for i in range(m.ngeom) if m.geom_contype[i] == 1]
-        tj = params.toe_joint_from_heel - float(params["ankle_from_heel"])  # ankle -> toe joint
-        self.geoms: dict[str, Array] = {}
-        for leg in LEGS:
-            rear = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, f"rearfoot_{leg}")
+        super().__init__(params)
+        m, mj = self.m, self.mj
+        # the forefoot: the rearfoot's sphere at the toe joint and the toe segment's spheres
+        self.front: dict[str, Array] = {}
+        for k, leg in enumerate(LEGS):
             toe = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, f"toe_{leg}")
-            front = [
-                i
-                for i in contact
-                if m.geom_bodyid[i] == toe
-                or (m.geom_bodyid[i] == rear and m.geom_pos[i, 0] >= tj - 1e-4)
-            ]
-            if not front:
-                raise BodyError(f"toe clearance: no forefoot contact points on leg {leg}")
-            self.geoms[leg] = np.array(front)
-        self.radius = {leg: m.geom_size[self.geoms[leg], 0] for leg in LEGS}
+            on_toe = [i for i in self.geoms[k] if m.geom_bodyid[i] == toe]
+            self.front[leg] = np.array([self.ends[k][1], *on_toe])
+        self.radius = {leg: m.geom_size[self.front[leg], 0] for leg in LEGS}
 
-    def heights(self, trace: Any, rows: npt.NDArray[np.int64], leg: str, welded_toe: bool) -> Array:
+    def toe_heights(
+        self, trace: Any, rows: npt.NDArray[np.int64], leg: str, welded_toe: bool
+    ) -> Array:
         """Forefoot lowest point above the ground [m] at trace rows `rows`."""
-        mj, m, d = self.mj, self.m, self.d
+        d = self.d
         out = np.empty(rows.size)
-        geoms, radius = self.geoms[leg], self.radius[leg]
+        front, radius = self.front[leg], self.radius[leg]
         for k, r in enumerate(rows.tolist()):
-            d.qpos[:] = m.qpos0
-            d.qpos[self.root_adr] = trace.root_q[r]
-            d.qpos[self.joint_adr] = trace.q[r]
+            q = trace.q[r]
             if welded_toe:
-                d.qpos[self.toe_adr[leg]] = 0.0
-            mj.mj_kinematics(m, d)
-            out[k] = float(np.min(d.geom_xpos[geoms, 2] - radius))
+                q = q.copy()
+                q[WEARER_JOINTS.index(f"toe_{leg}")] = 0.0
+            self.pose(q, trace.root_q[r])
+            out[k] = float(np.min(d.geom_xpos[front, 2] - radius))
         return out
 
 
@@ -111,5 +92,5 @@ def minimum_toe_clearance(
     for a, b in swings(trace.grf[:, LEGS.index(leg)], tick):
         lo = a + int(SWING_WINDOW[0] * (b - a))
         hi = a + int(SWING_WINDOW[1] * (b - a))
-        out.append(float(fk.heights(trace, np.arange(lo, hi), leg, welded_toe).min()))
+        out.append(float(fk.toe_heights(trace, np.arange(lo, hi), leg, welded_toe).min()))
     return np.array(out)

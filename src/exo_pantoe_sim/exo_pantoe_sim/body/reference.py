@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from exo_pantoe_sim.body.errors import BodyParameterError
-from exo_pantoe_sim.body.mjcf import JOINTS, LEGS, WEARER_JOINTS
+from exo_pantoe_sim.body.mjcf import JOINTS, LEGS, ROOT_JOINTS, WEARER_JOINTS
 from exo_pantoe_sim.body.params import BodyParams
 from exo_pantoe_sim.gait_data import (
     OFM_TOE_OFF,
@@ -521,6 +521,9 @@ class _FootKinematics:
         self.adr = [
             m.jnt_qposadr[mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, j)] for j in WEARER_JOINTS
         ]
+        self.root_adr = [
+            m.jnt_qposadr[mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, j)] for j in ROOT_JOINTS
+        ]
         bodies = {
             leg: {mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, f"{b}_{leg}") for b in ("rearfoot", "toe")}
             for leg in LEGS
@@ -546,11 +549,14 @@ class _FootKinematics:
             out[leg, 2] = 1.0 if d.geom_xpos[heel, 2] < d.geom_xpos[mtp, 2] else 0.0
         return out
 
-    def pose(self, q: Array) -> None:
-        """Forward kinematics of joint angles q (root at qpos0)."""
+    def pose(self, q: Array, root: Array | None = None) -> None:
+        """Forward kinematics of joint angles q, the root (x, z, pitch) at `root` (default:
+        at qpos0)."""
         m, d = self.m, self.d
         d.qpos[:] = m.qpos0
         d.qpos[self.adr] = q
+        if root is not None:
+            d.qpos[self.root_adr] = root
         self.mj.mj_kinematics(m, d)
 
     def heights(self, q: Array) -> tuple[float, float]:
