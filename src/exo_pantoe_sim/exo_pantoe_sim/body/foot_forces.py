@@ -29,6 +29,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from exo_pantoe_sim.body.errors import BodyError
+from exo_pantoe_sim.body.mjcf import contact_component
 from exo_pantoe_sim.body.params import BodyParams
 
 _READ = [
@@ -70,16 +71,10 @@ class FootForceSensors:
                 raise BodyError(f"foot forces: the model has no sensor {name}")
             return int(model.sensor_adr[i])
 
-        axis = {"fx": 0, "fy": 1, "fz": 2, "tx": 3, "ty": 4, "tz": 5}
         index = []
         for item in _READ:
             name, comp = item.split("_")
-            data = ("force",) if name in ("heel", "forefoot") else ("force", "torque", "pos")
-            if comp.startswith("p"):
-                offset = 3 * data.index("pos") + "xyz".index(comp[1])
-            else:
-                offset = axis[comp]
-            index.append(sensor(f"grf_{name}_{leg}") + offset)
+            index.append(sensor(f"grf_{name}_{leg}") + contact_component(name, comp))
         self._index = np.array(index)
         self._rear = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"rearfoot_{leg}"))
         if self._rear < 0:

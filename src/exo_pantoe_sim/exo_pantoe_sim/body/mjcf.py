@@ -55,6 +55,18 @@ CONTACT_SENSORS = {
     "rear": ('body1="world" body2="rearfoot_{leg}"', ("force", "torque", "pos")),
     "toe": ('body1="world" body2="toe_{leg}"', ("force", "torque", "pos")),
 }
+
+
+def _components(sensor: str) -> list[str]:
+    """Contact sensor `sensor`'s values in sensordata order (e.g. fx fy fz tx ty tz px py pz)."""
+    return [c for d in CONTACT_SENSORS[sensor][1] for c in _CONTACT_DATA[d]]
+
+
+def contact_component(sensor: str, component: str) -> int:
+    """Offset of `component` (e.g. "fz", "ty", "px") within contact sensor `sensor`'s values."""
+    return _components(sensor).index(component)
+
+
 # sensordata layout (sensor order below), one name per value: per leg the three regions then
 # the two sole sums, the actuator forces of the wearer joints and of the guide, then per leg
 # the contact sensors' components (`grf_<sensor>_<leg>_<component>`).
@@ -62,13 +74,7 @@ SENSOR_NAMES = (
     *(f"{reg}_{leg}" for leg in LEGS for reg in (*REGIONS, "sole_rear", "sole_toe")),
     *(f"tau_{j}" for j in WEARER_JOINTS),
     *(f"guide_{a}" for a in GUIDE_AXES),
-    *(
-        f"grf_{name}_{leg}_{c}"
-        for leg in LEGS
-        for name, (_, data) in CONTACT_SENSORS.items()
-        for d in data
-        for c in _CONTACT_DATA[d]
-    ),
+    *(f"grf_{s}_{leg}_{c}" for leg in LEGS for s in CONTACT_SENSORS for c in _components(s)),
 )
 FOOT_CASES = ("rigid_plate", "passive_toe", "active_toe")
 DEFAULT_FOOT_CASE = "active_toe"
