@@ -253,9 +253,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     failed: list[str] = []
     try:
         cases = [_scenario(args, name) for name in names]  # every case checked before a run
+        dynamic = all(dynamic_wearer(c) for c in cases)
         # The body's study goes on past a foot case that cannot walk (that is a result, said
         # below); with the prescribed wearer every case walks, so a failure stops the run.
-        study = args.compare and all(dynamic_wearer(c) for c in cases)
+        study = args.compare and dynamic
         for case in cases:
             code, bag = run_one(args, case)
             if code != EXIT_OK:
@@ -278,9 +279,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     # One run: beside its bag's data; a comparison: next to the three bags.
     plot = compare_path(Path(args.out), cases, stamp) if args.compare else bags[-1] / "energy.png"
     # The dynamic wearer's bags: strides and the ankle's work from the ground truth; the study
-    # (--compare) leaves out the settling strides.
-    dynamic = all(dynamic_wearer(c) for c in cases)
-    settle = STUDY_SETTLE_STRIDES if dynamic and args.compare else 0
+    # leaves out the settling strides.
+    settle = STUDY_SETTLE_STRIDES if study else 0
     code = analyse(bags, plot, truth=dynamic, settle=settle)
     if plot.is_file():  # not when no bag had a stride to report (said on stderr)
         print(f"plot: {plot}")

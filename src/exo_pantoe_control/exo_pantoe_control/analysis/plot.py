@@ -9,6 +9,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .report import BagEnergy
 
 SHOWN: tuple[tuple[str, str], ...] = (
@@ -25,37 +27,33 @@ def bar_chart(results: Sequence[BagEnergy], path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
 
     joints = sorted({j for r in results for j in r.joints})
     work = any(r.ankle_work for r in results)
     panels = len(joints) + int(work)
     fig, axes = plt.subplots(1, panels, figsize=(5.5 * panels, 4.2), squeeze=False)
-    width = 0.8 / max(1, len(results))
-    x = np.arange(len(SHOWN))
+    bars: list[tuple[int, str, Any, Any]]
     for ax, joint in zip(axes[0][: len(joints)], joints, strict=True):
+        bars = []
         for i, r in enumerate(results):
             je = r.joints.get(joint)
             if je is None:
                 continue
             stats = [je.mean_sd(m) for m, _ in SHOWN]
-            ax.bar(
-                x + (i - (len(results) - 1) / 2) * width,
-                [s[0] for s in stats],
-                width,
-                yerr=[s[1] for s in stats],
-                capsize=3,
-                # "*": the figures include strides with a gap (--include-gaps)
-                label=f"{r.name}{' *' if r.include_gaps and r.gappy else ''} (n={je.n_strides})",
-                color=f"C{i}",  # one colour per bag in every panel
-            )
-        ax.axhline(0.0, color="black", linewidth=0.6)
-        ax.set_xticks(x, [label for _, label in SHOWN], rotation=20)
-        ax.set_title(f"{joint}: energy per stride")
-        ax.set_ylabel("J per stride (mean ± SD)")
-        ax.legend(fontsize=8)
+            # "*": the figures include strides with a gap (--include-gaps)
+            label = f"{r.name}{' *' if r.include_gaps and r.gappy else ''} (n={je.n_strides})"
+            bars.append((i, label, [st[0] for st in stats], [st[1] for st in stats]))
+        _panel(ax, SHOWN, f"{joint}: energy per stride", bars, len(results))
     if work:
-        _work_panel(axes[0][-1], results)
+        bars = []
+        for i, r in enumerate(results):
+            if not r.ankle_work:
+                continue
+            values = np.array([[getattr(w, f) for f, _ in WORK_SHOWN] for w in r.ankle_work])
+            sd = values.std(axis=0, ddof=1) if len(values) > 1 else None
+            bars.append((i, f"{r.name} (n={len(values)})", values.mean(axis=0), sd))
+        title = "ankle: mechanical work per stride (ground truth)"
+        _panel(axes[0][-1], WORK_SHOWN, title, bars, len(results))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -70,26 +68,29 @@ WORK_SHOWN: tuple[tuple[str, str], ...] = (
 )
 
 
-def _work_panel(ax: Any, results: Sequence[BagEnergy]) -> None:
-    import numpy as np
-
-    width = 0.8 / max(1, len(results))
-    x = np.arange(len(WORK_SHOWN))
-    for i, r in enumerate(results):
-        if not r.ankle_work:
-            continue
-        values = np.array([[getattr(w, f) for f, _ in WORK_SHOWN] for w in r.ankle_work])
+def _panel(
+    ax: Any,
+    shown: Sequence[tuple[str, str]],
+    title: str,
+    bars: Sequence[tuple[int, str, Any, Any]],
+    n_bags: int,
+) -> None:
+    """One panel of grouped bars: per bag (its index i, label, means, SDs or None) a bar per
+    quantity of `shown`, bag i in colour Ci at its slot in every panel."""
+    width = 0.8 / max(1, n_bags)
+    x = np.arange(len(shown))
+    for i, label, means, sds in bars:
         ax.bar(
-            x + (i - (len(results) - 1) / 2) * width,
-            values.mean(axis=0),
+            x + (i - (n_bags - 1) / 2) * width,
+            means,
             width,
-            yerr=values.std(axis=0, ddof=1) if len(values) > 1 else None,
+            yerr=sds,
             capsize=3,
-            label=f"{r.name} (n={len(values)})",
-            color=f"C{i}",
+            label=label,
+            color=f"C{i}",  # one colour per bag in every panel
         )
     ax.axhline(0.0, color="black", linewidth=0.6)
-    ax.set_xticks(x, [label for _, label in WORK_SHOWN], rotation=20)
-    ax.set_title("ankle: mechanical work per stride (ground truth)")
+    ax.set_xticks(x, [label for _, label in shown], rotation=20)
+    ax.set_title(title)
     ax.set_ylabel("J per stride (mean ± SD)")
     ax.legend(fontsize=8)
