@@ -25,7 +25,7 @@ from std_srvs.srv import Trigger
 from exo_pantoe_control.common import topics
 from exo_pantoe_control.common.qos import COMMAND_QOS, LATCHED_QOS, STATE_QOS
 from exo_pantoe_control.hardware.node import HardwareNode
-from exo_pantoe_control.safety import Status
+from exo_pantoe_control.safety import SafetyLayer, SafetyOutcome, Status
 from exo_pantoe_msgs.msg import MotorCommand, SeaState
 from tests.rosutil import wait_for
 
@@ -260,32 +260,49 @@ def test_watchdog_trips_within_timeout_plus_one_tick(make: Callable[..., Harness
 
 
 def test_realtime_watchdog_trips_at_the_first_tick_past_the_timeout(
-    make: Callable[..., Harness],
+    make: Callable[..., Harness], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """realtime: ticks are deadline slots, so the watchdog can be judged in ticks too. The
     timeout is long (0.5 s) so that late answers do not trip it before the answers stop: this
     VM stalls threads for up to ~80 ms (bench/ceiling.py), and once a 0.1 s timeout tripped at
-    tick 216 on answers delayed that long (the probe then caught up to tick 200)."""
+    tick 216 on answers delayed that long (the probe then caught up to tick 200).
+
+    Which step tripped is read from the safety stage itself (every ankle apply is recorded with
+    its HAL time and outcome), not from the samples the probe received: under load the probe's
+    KEEP_LAST subscription drops samples, and the sample before the first faulted one it got
+    was once 13 ticks before the step that tripped."""
+    applied: list[tuple[float, int]] = []  # (HAL time, status bits) of each ankle apply
+    original = SafetyLayer.apply
+
+    def recording(self: SafetyLayer, joint: str, *args: Any, **kwargs: Any) -> SafetyOutcome:
+        outcome = original(self, joint, *args, **kwargs)
+        if joint == "ankle" and self.enabled:
+            applied.append((args[2] if len(args) > 2 else kwargs["t"], int(outcome.status)))
+        return outcome
+
+    monkeypatch.setattr(SafetyLayer, "apply", recording)
     timeout, stop_after = 0.5, 200
     h = make(clock="realtime", command_timeout=timeout)
     h.probe.answer = echo(0.0, until=stop_after)
     h.configure_and_activate()
 
-    def faulted() -> list[int]:
-        with h.probe.lock:
-            return [m.tick for m in h.probe.samples["ankle"] if m.status & Status.FAULT_WATCHDOG]
+    def tripped() -> int | None:
+        faulted = (i for i, (_, bits) in enumerate(list(applied)) if bits & Status.FAULT_WATCHDOG)
+        return next(faulted, None)
 
-    assert wait_for(lambda: bool(faulted()), timeout=8.0)
+    assert wait_for(lambda: tripped() is not None, timeout=8.0)
     assert h.hal.trigger_deactivate() == OK
     core = h.hal._core
     assert core is not None
     newest = round(core.safety.newest_answer_time("ankle") / core.dt)  # tick last answered
-    ticks = h.probe.ticks()
-    first = ticks.index(faulted()[0])
-    judged, before = ticks[first - 1], ticks[first - 2]  # the step at `judged` tripped it
+    assert 0 < newest <= stop_after  # answered until the answers stopped
+    first = tripped()
+    assert first is not None and first > 0
+    judged = round(applied[first][0] / core.dt)  # the tick of the step that tripped
+    before = round(applied[first - 1][0] / core.dt)  # the step before it
     limit = round(timeout / core.dt)
     assert judged - newest > limit  # stale when it tripped ...
-    assert before - newest <= limit  # ... and still fresh one published tick earlier
+    assert before - newest <= limit  # ... and still fresh one step earlier
     assert judged - newest == limit + 1 or judged - before > 1  # one tick late, or slots skipped
 
 
@@ -409,7 +426,7 @@ def test_realtime_walk_publishes_and_stops(make: Callable[..., Harness]) -> None
     assert wait_for(lambda: len(h.probe.ticks()) > 200)
     assert h.hal.trigger_deactivate() == OK
     ticks = h.probe.ticks()
-    assert ticks == sorted(set(ticks))  # increasing; gaps only where slots were skipped
+    assert ticks == sorted(set(ticks))  # increasing; gaps where slots were skipped (or dropped)
     stats = h.hal.loop_stats()
     assert stats["iterations"] >= len(ticks)
     assert h.backend.writes[-1][0] == {"ankle": None, "toe": None}
