@@ -56,15 +56,16 @@ def test_the_command_draws_several_bags_and_a_gif(dynamic_bag: Path, tmp_path: P
 
 
 def test_a_run_that_ended_early_is_drawn_as_a_partial_stride(tmp_path: Path) -> None:
-    # a weak wearer (strength 0.2) falls in its first stride (0.63 s: test_dynamic_wearer)
-    s = scen.load("passive_toe").with_overrides(strides=1, seed=5)
+    # a weak wearer (strength 0.2) falls in its third stride (3.005 s: test_dynamic_wearer)
+    s = scen.load("passive_toe").with_overrides(strides=4, seed=5)
     s = s.with_node_parameter("hardware_node", "sim.wearer", "dynamic")
     bag = tmp_path / "weak"
     assert run_fast(s.with_node_parameter("hardware_node", "sim.strength", 0.2), bag).failure
-    strip = read_stride(StickFigure(params.load()), bag, stride=0, instants=4)
+    assert "partial stride" not in read_stride(StickFigure(params.load()), bag, 1, 4).label
+    strip = read_stride(StickFigure(params.load()), bag, stride=2, instants=4)
     assert "partial stride" in strip.label and strip.label.startswith("weak")
-    with pytest.raises(BodyError, match="no stride 1"):
-        read_stride(StickFigure(params.load()), bag, stride=1, instants=4)
+    with pytest.raises(BodyError, match="no stride 3"):
+        read_stride(StickFigure(params.load()), bag, stride=3, instants=4)
 
 
 def test_a_prescribed_or_old_bag_is_refused_naming_why(tmp_path: Path) -> None:

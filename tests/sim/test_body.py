@@ -161,21 +161,27 @@ def test_cli_exports_a_model_mujoco_loads(tmp_path: Path) -> None:
 
 
 # ---- wearer control, sensing ----------------------------------------------------------------
-def test_wearer_torque_is_the_control_law_clipped_to_strength_times_max_torque() -> None:
+def test_wearer_torque_is_the_control_law_clipped_to_max_torque_the_exo_ankle_weakened() -> None:
+    """strength is the exo-side ankle's capacity alone (the paper's subject's injured ankle):
+    its clip is strength x max torque; the control law and every other joint stay healthy."""
     # the trunk balance adds to the stance hips (its own test below); off here
     p = P.with_values(strength=0.5, trunk_balance_stiffness=0.0, trunk_balance_damping=0.0)
     g = _gait(p)
     rng = np.random.default_rng(3)
     g.ff = rng.normal(0.0, 300.0, g.ff.shape)  # large enough that some joints clip
     sim = BodySim(p, g, guide_limit=False)
-    for _ in range(5):
-        k = sim.phase_index()
+    scale = np.array([0.5 if j == "ankle_r" else 1.0 for j in WEARER_JOINTS])
+    limit = scale * np.array([p[f"{j.rsplit('_', 1)[0]}_max_torque"] for j in WEARER_JOINTS])
+    clipped = np.zeros(len(WEARER_JOINTS), dtype=bool)
+    for _ in range(20):
+        kk = sim.phase_index()
         q, qd = sim.joint_angles().copy(), sim.joint_velocities().copy()
         tau = sim.tick()[sim.sensors.tau].copy()
-        want = 0.5 * g.ff[k] + sim.stiffness * (g.q[k] - q) + sim.damping * (g.qd[k] - qd)
-        limit = 0.5 * np.array([p[f"{j.rsplit('_', 1)[0]}_max_torque"] for j in WEARER_JOINTS])
+        want = g.ff[kk] + sim.stiffness * (g.q[kk] - q) + sim.damping * (g.qd[kk] - qd)
         assert tau == pytest.approx(np.clip(want, -limit, limit), abs=1e-9)
-    assert np.any(np.isclose(np.abs(tau), limit))  # at least one joint was clipped
+        clipped |= np.isclose(np.abs(tau), limit)
+    assert clipped[WEARER_JOINTS.index("ankle_r")]  # the weak ankle clipped at half its limit
+    assert clipped.sum() >= 2  # and a healthy joint at its full limit
 
 
 def test_standing_body_weight_reaches_the_sole_sensors() -> None:
@@ -248,7 +254,7 @@ def test_stance_hips_balance_the_trunk_shared_by_their_vertical_grf() -> None:
 
 
 # ---- run checks -----------------------------------------------------------------------------
-def test_a_limp_wearer_falls_and_the_error_names_cause_and_time() -> None:
+def test_a_limp_exo_ankle_without_the_guide_falls_and_the_error_names_cause_and_time() -> None:
     p = P.with_values(
         strength=0.0,
         **{f"guide_{a}_{k}": 0.0 for a in ("x", "z", "pitch") for k in ("stiffness", "damping")},

@@ -249,17 +249,16 @@ def test_the_rigid_plate_is_stopped_by_the_safety_layer_at_its_second_push_off(
 
 
 def test_a_fall_of_the_body_is_a_latched_fault_not_a_crash(tmp_path: Path) -> None:
-    # A weak wearer (strength 0.2: feedforward and torque limits x 0.2) on the passive toe at
-    # 1.1 m/s ends on the guide-force check at 0.626 s (measured). The HAL must latch it and
-    # still write its open circuit (that write raised before: a crash instead of the cause).
-    # (This test used the rigid plate at 0.9 m/s, which fell at 2.0 s on the learning search's
-    # gait; on the trajectory-optimised 0.9 m/s gait it walks its 2 strides: docs/wearer.md.)
-    s = scen.load("passive_toe").with_overrides(strides=2, seed=1)
+    # A weak wearer (strength 0.2: the exo ankle's torque capacity x 0.2, 36 N m) on the
+    # passive toe at 1.1 m/s sinks in its 2nd and 3rd stance and ends on the guide-force check
+    # at 3.005 s (measured). The HAL must latch it and still write its open circuit (that
+    # write raised before: a crash instead of the cause).
+    s = scen.load("passive_toe").with_overrides(strides=4, seed=1)
     s = s.with_node_parameter("hardware_node", "sim.wearer", "dynamic")
     result = run_fast(s.with_node_parameter("hardware_node", "sim.strength", 0.2), tmp_path / "b")
     assert "FAULT_DRIVE: the body's run ended" in result.failure
     assert "guide_force" in result.failure
-    assert 0.5 < result.sim_time < 0.8
+    assert 2.8 < result.sim_time < 3.2
 
 
 @pytest.mark.parametrize(

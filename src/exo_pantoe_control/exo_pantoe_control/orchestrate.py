@@ -80,8 +80,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--strength",
         type=float,
-        help="the dynamic wearer's strength, [0, 1.5] (default 1): its feedforward and torque "
-        "limits x this; with --wearer dynamic only",
+        help="the dynamic wearer's strength, [0, 1.5] (default 1): its exo-side ankle's torque "
+        "capacity x this (the paper's subject's injured ankle); with --wearer dynamic only",
     )
     p.add_argument(
         "--priority",

@@ -70,7 +70,7 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec(
         "strength",
         1.0,
-        "dynamic wearer's strength: its feedforward and torque limits x this [-]",
+        "dynamic wearer's exo-side ankle torque capacity x this (paper's injured ankle) [-]",
         min=0.0,
         max=1.5,
     ),

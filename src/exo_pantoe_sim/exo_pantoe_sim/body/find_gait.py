@@ -123,7 +123,6 @@ def find(
     """Learn stride by stride as the module docstring says; returns the learned gait."""
     g = start if start is not None else _start(p, speed, stride_time, settings)
     n = g.n
-    s = p["strength"]
     sim = BodySim(p, g, guide_limit=False)
     sim.retarget(g, settings.guide_start_scale)
     yield_cols = [2, 3, 6, 7]  # ankle_r, toe_r, ankle_l, toe_l
@@ -150,7 +149,7 @@ def find(
             continue
         ph = tr.phase.astype(np.int64)
         order = np.argsort(ph)
-        fb = (tr.tau - s * g.ff[ph])[order]
+        fb = (tr.tau - g.ff[ph])[order]
         transfer = transfer[order]
         tt = (k0 + np.arange(n) + 1) * g.tick
         x_off = tr.root_q[:, 0] - (sim.path_x0 + g.speed * (tt - sim.path_t0))
@@ -164,8 +163,7 @@ def find(
         shift = round(settings.lead / g.tick)
         g.ff = _lowpass(
             g.ff
-            + (settings.ff_gain * np.roll(fb, -shift, axis=0) + settings.transfer_gain * transfer)
-            / max(s, 1e-6),
+            + (settings.ff_gain * np.roll(fb, -shift, axis=0) + settings.transfer_gain * transfer),
             settings.harmonics,
         )
         g.guide = _lowpass(g.guide + settings.guide_gain * (actual - g.guide), settings.harmonics)
@@ -277,13 +275,11 @@ def _step(
     schedule."""
     ph = tr.phase.astype(np.int64)
     order = np.argsort(ph)
-    fb = (tr.tau - sim.params["strength"] * g.ff[ph])[order]
+    fb = (tr.tau - g.ff[ph])[order]
     tt = (k0 + np.arange(g.n) + 1) * g.tick
     x_off = tr.root_q[:, 0] - (sim.path_x0 + g.speed * (tt - sim.path_t0))
     actual = np.stack([x_off, tr.root_q[:, 1], tr.root_q[:, 2]], 1)[order]
-    ff = g.ff + gain * (s.ff_gain * fb + s.transfer_gain * transfer[order]) / max(
-        sim.params["strength"], 1e-6
-    )
+    ff = g.ff + gain * (s.ff_gain * fb + s.transfer_gain * transfer[order])
     guide = _lowpass(g.guide + gain * s.guide_gain * (actual - g.guide), s.harmonics)
     if s.pitch_target is not None:
         guide[:, 2] = s.pitch_target

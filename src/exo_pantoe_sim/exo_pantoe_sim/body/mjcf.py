@@ -17,8 +17,9 @@ bodies); body/foot_forces.py turns them into region forces and the centre of pre
 
 Actuation: one MuJoCo `general` actuator per wearer joint and per guide axis with an affine
 bias, force = ctrl - stiffness q - damping qdot, so that the damping is integrated implicitly
-(`implicitfast`); ctrl carries strength x feedforward + stiffness q_ref + damping qdot_ref.
-The wearer's torque is clipped to strength x max torque by the actuator's force range.
+(`implicitfast`); ctrl carries feedforward + stiffness q_ref + damping qdot_ref.
+The wearer's torque is clipped to max torque by the actuator's force range (the exo ankle's to
+strength x max torque: WEAK_JOINT).
 
 Foot cases (issue 14; `generate(p, foot_case)`): `active_toe` and `passive_toe` keep the exo
 toe hinge (they differ only in the toe SEA's current, which the device coupling sets);
@@ -38,6 +39,11 @@ from exo_pantoe_sim.body.params import BodyParams
 LEGS = ("r", "l")  # r = exo leg
 JOINTS = ("hip", "knee", "ankle", "toe")
 WEARER_JOINTS = tuple(f"{j}_{leg}" for leg in LEGS for j in JOINTS)
+# The paper's subject: his "right ankle is injured and can not output sufficient power" (Sec. IV).
+# `strength` is that ankle's torque capacity (its clip) as a fraction of a healthy one's; his
+# control (feedforward and impedance about the reference) stays a healthy walker's, so a weak
+# ankle saturates where the gait asks for more than it has. Every other joint keeps its capacity.
+WEAK_JOINT = "ankle_r"
 GUIDE_AXES = ("x", "z", "pitch")
 ROOT_JOINTS = ("root_x", "root_z", "root_pitch")
 REGIONS = ("heel", "forefoot", "toe")
@@ -252,6 +258,11 @@ def _sites(p: BodyParams, leg: str, part: str, heel_x: float, sole_z: float) -> 
     ]
 
 
+def strength_of(p: BodyParams, joint: str) -> float:
+    """The wearer's muscle capacity at `joint` as a fraction of a healthy adult's [-]."""
+    return float(p["strength"]) if joint == WEAK_JOINT else 1.0
+
+
 def _actuator(name: str, joint: str, stiffness: float, damping: float, limit: float | None) -> str:
     force = f' forcelimited="true" forcerange="{-limit:.6g} {limit:.6g}"' if limit else ""
     return (
@@ -267,7 +278,6 @@ def generate(p: BodyParams, foot_case: str = DEFAULT_FOOT_CASE) -> str:
     tick = p["tick"] / p["substeps"]
     tc = max(p["contact_timeconst"], 2.0 * tick)  # MuJoCo's stability floor, stated not hidden
     hip_z = standing_pelvis_height(p) + 0.01
-    s = p["strength"]
     hat = p.segment_mass("hat")
     acts = [
         _actuator(
@@ -275,7 +285,7 @@ def generate(p: BodyParams, foot_case: str = DEFAULT_FOOT_CASE) -> str:
             f"{j}_{leg}",
             p[f"{j}_stiffness"],
             p[f"{j}_damping"],
-            s * p[f"{j}_max_torque"],
+            strength_of(p, f"{j}_{leg}") * p[f"{j}_max_torque"],
         )
         for leg in LEGS
         for j in JOINTS

@@ -79,7 +79,7 @@ SPECS: tuple[ParamSpec, ...] = (
     _f("toe_min_deg", -20.0, -40.0, 0.0, "toe plantarflexion limit [deg]"),
     _f("toe_max_deg", 60.0, 20.0, 90.0, "toe dorsiflexion limit [deg]"),
     _f("armature", 0.002, 0.0, 0.05, "added joint inertia [kg m^2]"),
-    _f("strength", 1.0, 0.0, 1.5, "wearer strength (feedforward and torque-limit scale)"),
+    _f("strength", 1.0, 0.0, 1.5, "exo-side ankle torque capacity x this (injured ankle)"),
     *(
         _f(f"{j}_{kind}", 1.0, lo, hi, f"{j} {kind}")
         for j in ("hip", "knee", "ankle", "toe")

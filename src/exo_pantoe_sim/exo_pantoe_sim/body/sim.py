@@ -1,7 +1,7 @@
 """Stepping the body: the wearer's joint control, the pelvis guide, contact sensing, run checks.
 
 Per 1 ms tick (`BodySim.tick`): the controls for the tick's phase index are one row of a table
-precomputed from the reference gait (wearer: strength x feedforward + stiffness q_ref + damping
+precomputed from the reference gait (wearer: feedforward + stiffness q_ref + damping
 qdot_ref; the stiffness and damping themselves sit in the actuators' bias, so MuJoCo integrates
 the damping implicitly), plus the guide's moving horizontal target; `substeps` mj_steps; then
 one read of `data.sensordata` (all touch and actuator-force sensors) and the fall/instability
@@ -149,7 +149,6 @@ class BodySim:
     # ---- control table --------------------------------------------------------------------
     def _build_table(self) -> None:
         p, g = self.params, self.gait
-        s = p["strength"]
         k = np.array([p[f"{j.rsplit('_', 1)[0]}_stiffness"] for j in WEARER_JOINTS])
         b = np.array([p[f"{j.rsplit('_', 1)[0]}_damping"] for j in WEARER_JOINTS])
         kg = self.guide_scale * np.array([p[f"guide_{a}_stiffness"] for a in GUIDE_AXES])
@@ -159,7 +158,7 @@ class BodySim:
         self.model.actuator_biasprm[ng : ng + 3, 2] = -bg
         gv = g.guide_velocity()
         gv[:, 0] += g.speed
-        wearer = s * g.ff + k * g.q + b * g.qd
+        wearer = g.ff + k * g.q + b * g.qd
         guide = kg * g.guide + bg * gv
         self.table = np.ascontiguousarray(np.concatenate([wearer[:, self.cols], guide], axis=1))
         # the guide's x target: offset(phase) + path, the path moving at the gait speed from
