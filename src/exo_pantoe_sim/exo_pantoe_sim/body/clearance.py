@@ -26,7 +26,7 @@ from exo_pantoe_sim.body.errors import BodyError
 from exo_pantoe_sim.body.mjcf import LEGS, WEARER_JOINTS
 from exo_pantoe_sim.body.params import BodyParams
 from exo_pantoe_sim.body.reference import _FootKinematics
-from exo_pantoe_sim.body.validation import CONTACT_THRESHOLD, MIN_SWING
+from exo_pantoe_sim.body.validation import heel_strikes, toe_off
 
 Array = npt.NDArray[np.float64]
 SWING_WINDOW = (0.2, 0.8)  # fraction of each swing searched for the minimum
@@ -64,19 +64,9 @@ class ToeHeight(_FootKinematics):
 
 
 def swings(grf: Array, tick: float) -> list[tuple[int, int]]:
-    """(first, last + 1) trace rows of each unloaded spell of at least MIN_SWING that ends in
-    a new contact (a swing; the walk's last, unfinished spell is left out)."""
-    off = grf <= CONTACT_THRESHOLD
-    edges = np.flatnonzero(np.diff(off.astype(np.int8)))
-    starts = [int(e) + 1 for e in edges if off[e + 1]]
-    ends = [int(e) + 1 for e in edges if not off[e + 1]]
-    need = round(MIN_SWING / tick)
-    out = []
-    for a in starts:
-        b = next((e for e in ends if e > a), None)
-        if b is not None and b - a >= need:
-            out.append((a, b))
-    return out
+    """(first, last + 1) trace rows of each swing: the unloaded spell that each of the check's
+    heel strikes (validation.heel_strikes: at least MIN_SWING unloaded) ends."""
+    return [(toe_off(grf, 0, int(r)), int(r)) for r in heel_strikes(grf, tick)]
 
 
 def minimum_toe_clearance(
