@@ -18,6 +18,7 @@ from exo_pantoe_sim.body import reference
 from exo_pantoe_sim.body.errors import BodyParameterError
 from exo_pantoe_sim.body.mjcf import WEARER_JOINTS
 from exo_pantoe_sim.body.optimise_gait import (
+    CmaResult,
     Layout,
     Objective,
     Search,
@@ -25,6 +26,7 @@ from exo_pantoe_sim.body.optimise_gait import (
     cma_es,
     decision_vector,
     optimise,
+    provenance,
     score,
 )
 
@@ -138,6 +140,26 @@ def test_a_short_search_lowers_the_objective(base: reference.ReferenceGait) -> N
     assert "CMA-ES" in gait.provenance["optimiser"] and "seed=1" in gait.provenance["optimiser"]
 
 
+def test_the_objective_walks_its_foot_case_and_the_header_names_any_but_the_default(
+    base: reference.ReferenceGait,
+) -> None:
+    short = Objective(walk_strides=6, first=3, last=4)
+    rigid = Objective(walk_strides=6, first=3, last=4, foot_case="rigid_plate")
+    assert score(P, base, rigid) != score(P, base, short)  # a different body walked
+    with pytest.raises(BodyParameterError, match="objective foot_case: 'flat'"):
+        Objective(foot_case="flat")
+    res = CmaResult(np.zeros(Layout().size), 1.0, 1, [1.0])
+    default = provenance(base, res, Search(), Layout(), Objective())
+    assert "foot_case" not in default
+    # a default search writes the header it wrote before foot cases existed: the shipped gait's
+    shipped = reference.load(1.1)
+    assert list(default) == list(shipped.provenance)
+    assert default["objective"] == shipped.provenance["objective"]
+    named = provenance(base, res, Search(), Layout(), Objective(foot_case="rigid_plate"))
+    assert named["foot_case"].startswith("rigid_plate:")
+    assert [k for k in named if k != "foot_case"] == list(default)
+
+
 def test_a_gait_retimed_to_a_stride_time_keeps_its_paths(base: reference.ReferenceGait) -> None:
     # the 1.3 m/s search's start: the 1.1 gait retimed to the speed model's 1.057 s stride
     g = reference.time_scaled(base, 1.3, 1.057)
@@ -157,6 +179,7 @@ def test_a_gait_retimed_to_a_stride_time_keeps_its_paths(base: reference.Referen
         (["--optimise", "--workers", "0"], "--workers 0: must be >= 1"),
         (["--optimise", "--popsize", "2"], "--popsize 2: must be >= 4"),
         (["--base-speed", "1.1"], "--base-speed: only with --optimise"),
+        (["--foot-case", "rigid_plate"], "--foot-case rigid_plate: only with --optimise"),
     ],
 )
 def test_find_gait_refuses_bad_optimise_options_before_searching(

@@ -78,7 +78,10 @@ def _gait(values: Mapping[str, Any]) -> Any:
         why = "speed_schedule needs the prescribed wearer (the body walks one reference gait)"
     else:
         try:
-            return reference.load(float(values["speed"]))
+            return reference.load(
+                float(values["speed"]),
+                foot_case="rigid_plate" if values["rigid_plate"] else None,  # its own gait
+            )
         except BodyError as exc:
             why = f"speed {values['speed']} m/s: {exc}"
     raise BackendError(f"sim backend (wearer: dynamic): {why}")

@@ -6,16 +6,19 @@ exo-pantoe-sim model --out body.xml [--foot-case CASE] [--body FILE] [--set key=
     compiled by MuJoCo before the file is written.
 exo-pantoe-sim validate [--speed 1.1] [--strides 21] [--gait FILE] [--report FILE]
                         [--foot-case CASE]
-    walk the body on its reference gait and print the validation table (docs/wearer.md);
+    walk the body on its reference gait (the foot case's own where one is shipped: the rigid
+    plate's at 1.1 m/s) and print the validation table (docs/wearer.md);
     exit status 1 if a row fails or the walk ended early.
 exo-pantoe-sim find-gait --out FILE [--speed 1.1] [--stride-time 1.149] [--strides N] [--settle N]
         [--toe-flat [--toe-flat-window A B] [--toe-flat-max-pf DEG]] [--cop-bound] [--ff-gain G]
         [--stepped [--objective power|axis_power|force]]
-        [--optimise [--base-speed V] [--generations G] [--seed S] [--workers W] [--popsize L]]
+        [--optimise [--base-speed V] [--generations G] [--seed S] [--workers W] [--popsize L]
+                    [--foot-case CASE]]
     search a reference periodic gait (find_gait.py) and write it as a gait file; --toe-flat
     starts from the toe-flat terminal stance (chain.py), --stepped runs find_stepped;
     --optimise then corrects that gait by trajectory optimisation (optimise_gait.py, CMA-ES),
-    or with --base-speed the gait shipped for that speed, retimed to --speed, --stride-time.
+    or with --base-speed the gait shipped for that speed, retimed to --speed, --stride-time;
+    --foot-case: the exo foot the optimisation's body walks on (default active_toe).
 exo-pantoe-sim filmstrip --out stride.png [--gif stride.gif] [--stride 3] [--instants 8]
     walk the shipped gait (no device) and draw one exo stride as sticks, GRF arrows and ankle
     torques (body/filmstrip.py); --gif animates it.
@@ -80,11 +83,11 @@ def cmd_validate(args: argparse.Namespace) -> int:
         gait = reference.load(path=args.gait)
     else:
         # the gait shipped for this speed if there is one (1.1, 0.9, 1.3), else the 1.1 m/s gait
-        # time-scaled (docs/wearer.md)
+        # time-scaled (docs/wearer.md); each the foot case's own where one is shipped
         try:
-            base = reference.load(args.speed)
+            base = reference.load(args.speed, foot_case=args.foot_case)
         except BodyParameterError:
-            base = reference.load(1.1)
+            base = reference.load(1.1, foot_case=args.foot_case)
         gait = (
             base if abs(args.speed - base.speed) < 1e-9 else reference.time_scaled(base, args.speed)
         )
@@ -142,6 +145,11 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
     )
     if args.strides is not None:
         settings = dataclasses.replace(settings, strides=args.strides)
+    if args.foot_case != DEFAULT_FOOT_CASE and not args.optimise:
+        raise BodyError(
+            f"--foot-case {args.foot_case}: only with --optimise (the learning search walks "
+            f"{DEFAULT_FOOT_CASE})"
+        )
     if args.base_speed is not None:
         from exo_pantoe_sim.body import reference
 
@@ -159,7 +167,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
     else:
         gait = find(p, args.speed, args.stride_time, settings=settings)
     if args.optimise:
-        from exo_pantoe_sim.body.optimise_gait import Search, optimise
+        from exo_pantoe_sim.body.optimise_gait import Objective, Search, optimise
 
         search = Search(
             generations=args.generations,
@@ -167,7 +175,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
             popsize=args.popsize,
             workers=args.workers,
         )
-        gait, res = optimise(p, gait, search=search)
+        gait, res = optimise(p, gait, search=search, objective=Objective(foot_case=args.foot_case))
         print(
             f"optimised: objective {res.history[0]:.4g} -> {res.value:.4g}, "
             f"{res.evaluations} evaluations"
@@ -229,12 +237,13 @@ def main(argv: list[str] | None = None) -> int:
             metavar="KEY=VALUE",
             help="override a body-file value",
         )
-        if name in ("model", "validate"):
+        if name in ("model", "validate", "find-gait"):
             sp.add_argument(
                 "--foot-case",
                 choices=FOOT_CASES,
                 default=DEFAULT_FOOT_CASE,
-                help="the exo foot's mechanism (default active_toe)",
+                help="the exo foot's mechanism (default active_toe; find-gait: with --optimise, "
+                "the foot the optimisation's body walks on)",
             )
         if name == "model":
             sp.add_argument("--out", required=True, help="MJCF file to write")
@@ -246,7 +255,11 @@ def main(argv: list[str] | None = None) -> int:
                 help="m/s (its shipped gait: 1.1, 0.9, 1.3; others: the 1.1 gait time-scaled)",
             )
             sp.add_argument("--strides", type=int, default=21)
-            sp.add_argument("--gait", default=None, help="gait file (default: the shipped one)")
+            sp.add_argument(
+                "--gait",
+                default=None,
+                help="gait file (default: the shipped one, the foot case's own if shipped)",
+            )
             sp.add_argument("--report", default=None, help="also write the table here")
         elif name == "filmstrip":
             sp.add_argument("--out", required=True, help="PNG to write")

@@ -8,9 +8,10 @@ feedforward (the device's masses are on that leg); and a time warp of every join
 phi -> phi + shift + a cos(2 pi phi) + b sin(2 pi phi) in the leg's cycle. The guide targets
 and the base's start state are kept.
 
-Objective (`objective`): walk the corrected gait fresh from its start state (`BodySim` with
-the validation's run checks, guide-force limit on) for `walk_strides` strides and compute the
-validation rows (`validation.evaluate`) on exo strides `first`..`last` of that walk: the same
+Objective (`objective`): walk the corrected gait fresh from its start state (`BodySim` on the
+objective's foot case, default active_toe, with the validation's run checks, guide-force limit
+on) for `walk_strides` strides and compute the validation rows (`validation.evaluate`) on exo
+strides `first`..`last` of that walk: the same
 normative data (S1) and the same measurement as the check, on the first strides of the very
 walk the check makes (docs/wearer.md says so). Each row is scaled to 0 at its band's centre
 (or at 0 for a row bounded by 0) and 1 at its edge and counted squared, plus a steep hinge
@@ -31,14 +32,14 @@ import math
 import multiprocessing
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
 from exo_pantoe_sim.body import validation
 from exo_pantoe_sim.body.errors import BodyParameterError
-from exo_pantoe_sim.body.mjcf import LEGS, WEARER_JOINTS
+from exo_pantoe_sim.body.mjcf import DEFAULT_FOOT_CASE, FOOT_CASES, LEGS, WEARER_JOINTS
 from exo_pantoe_sim.body.params import BodyParams
 from exo_pantoe_sim.body.reference import ReferenceGait
 from exo_pantoe_sim.body.sim import BodySim, walk
@@ -149,6 +150,15 @@ class Objective:
     walk_strides: int = 9
     first: int = validation.FIRST_STRIDE  # exo strides first..last of that walk
     last: int = 7
+    # the exo foot the body walks on (mjcf.FOOT_CASES); out of the repr so that a search on the
+    # default foot writes the header it always wrote (`provenance` names any other foot case)
+    foot_case: str = field(default=DEFAULT_FOOT_CASE, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.foot_case not in FOOT_CASES:
+            raise BodyParameterError(
+                f"objective foot_case: {self.foot_case!r} is not one of {', '.join(FOOT_CASES)}"
+            )
 
 
 def _row_cost(row: validation.Row) -> float:
@@ -165,7 +175,7 @@ def _row_cost(row: validation.Row) -> float:
 def score(p: BodyParams, gait: ReferenceGait, obj: Objective = Objective()) -> float:
     """The objective of one corrected gait (module docstring); lower is better."""
     ticks = obj.walk_strides * gait.n
-    trace = walk(BodySim(p, gait), ticks, raise_on_end=False)
+    trace = walk(BodySim(p, gait, foot_case=obj.foot_case), ticks, raise_on_end=False)
     walked = trace.t.shape[0] / ticks
     if trace.ended is not None:
         return FAIL * (2.0 - walked)
@@ -356,6 +366,11 @@ def provenance(
         f"{objective.last} of a fresh walk (S1, the check's own data), each scaled to its band, "
         "squared, hinge x50 beyond 0.9 of it; hip/knee tracking in S1's SD; exo ankle range "
         "and speed hinges; ended walk 1e6 x (2 - fraction walked)",
+        **(
+            {"foot_case": f"{objective.foot_case}: the body walks this exo foot (mjcf.py)"}
+            if objective.foot_case != DEFAULT_FOOT_CASE
+            else {}
+        ),
         "decision": repr(layout),
         "optimiser": f"CMA-ES (optimise_gait.cma_es), {search!r}",
         "evaluations": str(res.evaluations),

@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from exo_pantoe_sim.body.errors import BodyParameterError
-from exo_pantoe_sim.body.mjcf import JOINTS, LEGS, ROOT_JOINTS, WEARER_JOINTS
+from exo_pantoe_sim.body.mjcf import FOOT_CASES, JOINTS, LEGS, ROOT_JOINTS, WEARER_JOINTS
 from exo_pantoe_sim.body.params import BodyParams
 from exo_pantoe_sim.gait_data import (
     OFM_TOE_OFF,
@@ -144,12 +144,28 @@ class ReferenceGait:
         return g
 
 
-def load(speed: float = 1.1, path: str | Path | None = None) -> ReferenceGait:
-    """The shipped reference gait for `speed` (data/reference_gait_<speed>.csv) or a file."""
+def load(
+    speed: float = 1.1, path: str | Path | None = None, foot_case: str | None = None
+) -> ReferenceGait:
+    """The shipped reference gait for `speed` (data/reference_gait_<speed>.csv) or a file.
+
+    With a foot case (mjcf.FOOT_CASES), that foot's own gait for the speed when one is shipped
+    (data/reference_gait_<speed>_<foot_case>.csv: a gait the body was trained on with that
+    foot, docs/wearer.md "Rigid plate"), else the speed's gait as without one."""
     if path is not None:
         return ReferenceGait.from_csv(Path(path).read_text())
-    name = f"reference_gait_{speed:.1f}mps.csv".replace(".", "p", 1)
-    res = resources.files("exo_pantoe_sim.body").joinpath("data", name)
+    data = resources.files("exo_pantoe_sim.body").joinpath("data")
+    tag = f"{speed:.1f}mps".replace(".", "p", 1)
+    if foot_case is not None:
+        if foot_case not in FOOT_CASES:
+            raise BodyParameterError(
+                f"foot_case: {foot_case!r} is not one of {', '.join(FOOT_CASES)}"
+            )
+        own = data.joinpath(f"reference_gait_{tag}_{foot_case}.csv")
+        if own.is_file():
+            return ReferenceGait.from_csv(own.read_text())
+    name = f"reference_gait_{tag}.csv"
+    res = data.joinpath(name)
     if not res.is_file():
         raise BodyParameterError(
             f"no shipped reference gait for {speed} m/s (looked for data/{name})"
