@@ -285,3 +285,71 @@ def test_the_stepped_search_still_finds_the_earlier_0p9_gait_bit_for_bit() -> No
     )
     digest = hashlib.sha256(found.to_csv().encode()).hexdigest()
     assert digest == "8535c559c18e8eae8da336d1b7316c6d0f60d3182c8f0124647c57d3ccd9d03d"
+
+
+# The rigid plate's own 1.1 m/s gait (docs/wearer.md, "Rigid plate"): the shipped 1.1 m/s gait
+# trajectory-optimised again with the body on the rigid plate, the same objective (S1's rows on
+# strides 4-7) and search settings (`exo-pantoe-sim find-gait --optimise --base-speed 1.1
+# --foot-case rigid_plate --generations 200`, 29 min at load 3-9), and the rows it passes on
+# that foot: 9 of 13 (the welded plate's push-off is short of S1's: GRF 2nd peak 0.836, and
+# its ankle moment peak 1.528 N m/kg, RMS error 0.271 N m/kg; guide pitch torque 11.8 N m)
+RIGID_PLATE_GAIT = "reference_gait_1p1mps_rigid_plate.csv"
+PASSING_ROWS_RIGID_PLATE = PASSING_ROWS - {
+    "GRF 2nd peak",
+    "ankle moment RMS error vs S1",
+    "ankle moment peak",
+    "guide pitch torque RMS",
+}
+
+
+def test_the_rigid_plate_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
+    from importlib import resources
+
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.optimise_gait import (
+        Objective,
+        apply,
+        canonical,
+        decision_vector,
+        rebuild,
+        score,
+    )
+
+    shipped = resources.files("exo_pantoe_sim.body").joinpath("data", RIGID_PLATE_GAIT).read_text()
+    gait = reference.ReferenceGait.from_csv(shipped)
+    assert gait.provenance["foot_case"].startswith("rigid_plate")
+    assert "generations=200, seed=1" in gait.provenance["optimiser"]
+    base = reference.load(1.1)
+    assert gait.provenance["base_decision_vector"] == base.provenance["decision_vector"]
+    assert rebuild(base, gait) == shipped
+    # the objective the header records is the rigid plate's walk of the stored point
+    point = apply(canonical(base), decision_vector(gait))
+    rigid = score(P, point, Objective(foot_case="rigid_plate"))
+    assert rigid == float(gait.provenance["best_objective"])
+    assert score(P, base, Objective(foot_case="rigid_plate")) >= 1e6  # its base falls there
+
+
+def test_the_rigid_plate_gait_is_the_foot_cases_own_and_no_other_cases() -> None:
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.errors import BodyParameterError
+
+    shared = reference.load(1.1)
+    rigid = reference.load(1.1, foot_case="rigid_plate")
+    assert "foot_case" in rigid.provenance and not np.array_equal(rigid.q, shared.q)
+    for case in ("active_toe", "passive_toe"):
+        assert np.array_equal(reference.load(1.1, foot_case=case).q, shared.q)
+    # no rigid-plate gait of its own at 0.9 m/s: that speed's shipped gait
+    assert np.array_equal(reference.load(0.9, foot_case="rigid_plate").q, reference.load(0.9).q)
+    with pytest.raises(BodyParameterError, match="foot_case: 'flat' is not one of"):
+        reference.load(1.1, foot_case="flat")
+
+
+def test_the_rigid_plate_gait_walks_21_strides_on_the_rigid_plate_with_its_rows() -> None:
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.sim import BodySim, walk
+
+    gait = reference.load(1.1, foot_case="rigid_plate")
+    trace = walk(BodySim(P, gait, foot_case="rigid_plate"), int(21 * gait.n * 1.1))
+    result = evaluate(trace, P, TICK)
+    assert result.mean_speed == pytest.approx(1.1, abs=0.01)
+    assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_RIGID_PLATE

@@ -169,6 +169,20 @@ def test_the_rigid_plate_has_no_toe_joint_and_a_locked_toe_sea() -> None:
     assert backend.plant("toe").spring_deflection() > 1e-4
 
 
+def test_the_rigid_plate_walks_its_own_gait_and_the_toe_cases_the_shipped_one() -> None:
+    from exo_pantoe_sim.body import reference
+
+    rigid = _dynamic(rigid_plate=True).dynamic.gait
+    assert rigid.provenance["foot_case"].startswith("rigid_plate")
+    assert np.array_equal(rigid.q, reference.load(1.1, foot_case="rigid_plate").q)
+    toe = _dynamic().dynamic.gait
+    assert "foot_case" not in toe.provenance
+    assert np.array_equal(toe.q, reference.load(1.1).q) and not np.array_equal(toe.q, rigid.q)
+    # a speed with no rigid-plate gait of its own walks that speed's shipped gait
+    slow = _dynamic(rigid_plate=True, speed=0.9).dynamic.gait
+    assert np.array_equal(slow.q, reference.load(0.9).q)
+
+
 def test_a_write_that_is_not_a_whole_tick_carries_the_rest() -> None:
     a, b = _dynamic(), _dynamic()
     for _ in range(4):
@@ -217,7 +231,7 @@ def test_the_command_line_picks_the_wearer_and_refuses_the_study_while_not_ready
 @pytest.mark.parametrize("case", ["passive_toe", "active_toe"])
 def test_nominal_walking_on_the_body_latches_no_safety_fault(case: str, tmp_path: Path) -> None:
     # Issue 14: nominal walking in the hinged-toe foot cases, full strength, the whole stack in
-    # fast mode. (The rigid plate does not walk yet: the next test.)
+    # fast mode. (The rigid plate, on its own gait: the next test.)
     s = scen.load(case).with_overrides(strides=2, seed=2)
     result = run_fast(
         s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), tmp_path / "b"
@@ -231,21 +245,24 @@ def test_nominal_walking_on_the_body_latches_no_safety_fault(case: str, tmp_path
     assert max(abs(m.joint_velocity) for m in msgs["/exo/ankle/sea_state"]) < 8.0
 
 
-def test_the_rigid_plate_is_stopped_by_the_safety_layer_at_its_second_push_off(
-    tmp_path: Path,
-) -> None:
-    # Found building this (docs/wearer.md): with the toe welded, the gait found with a toe
-    # joint pivots the plate on its tip and the exo ankle passes the device's 8 rad/s at a
-    # push-off: the first (0.69 s) on the learning search's gait, the second (1.82 s) on the
-    # trajectory-optimised one. When a rigid-plate gait exists this test must say so.
-    s = scen.load("rigid_plate").with_overrides(strides=1, seed=2)
+def test_the_rigid_plate_walks_its_own_gait_with_no_safety_fault(tmp_path: Path) -> None:
+    # Issue 14: the rigid plate on its own gait (the 1.1 m/s gait trajectory-optimised on the
+    # welded toe, docs/wearer.md "Rigid plate"), the whole stack in fast mode. On the gait found
+    # with a toe joint the plate pivoted on its tip and the exo ankle passed the device's
+    # 8 rad/s at the second push-off (FAULT_LIMIT at 1.82 s with this seed): 3 strides walk
+    # past it. The plate stays welded (toe angle 0) and the body stands on it.
+    s = scen.load("rigid_plate").with_overrides(strides=3, seed=2)
     result = run_fast(
         s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), tmp_path / "b"
     )
-    assert "FAULT_LIMIT: joint velocity" in result.failure
-    assert 1.6 < result.sim_time < 2.0
-    truth = read_msgs(tmp_path / "b", ["/exo/sim/ground_truth"])["/exo/sim/ground_truth"]
-    assert len(truth) > 500 and all(m.toe_angle == 0.0 for m in truth)
+    assert result.failure == "" and result.strides == 3
+    msgs = read_msgs(tmp_path / "b", ["/exo/sim/ground_truth", "/exo/ankle/sea_state"])
+    truth = msgs["/exo/sim/ground_truth"]
+    assert [m.event for m in truth if m.event][:11] == [1, 2, 3, 4, 5] * 2 + [1]
+    assert all(m.toe_angle == 0.0 for m in truth)
+    assert max(m.vertical_grf for m in truth) > 500.0
+    assert all(m.status & 1 for m in msgs["/exo/ankle/sea_state"][1:])  # enabled throughout
+    assert max(abs(m.joint_velocity) for m in msgs["/exo/ankle/sea_state"]) < 8.0
 
 
 def test_a_fall_of_the_body_is_a_latched_fault_not_a_crash(tmp_path: Path) -> None:
@@ -294,10 +311,21 @@ def test_the_command_line_sets_the_bodys_speed_and_strength(
 def test_the_study_goes_on_past_a_foot_case_that_cannot_walk(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    # The rigid plate does not walk yet (test above): the study reports the two that do, from
-    # their 4th stride (1-3 settle), and fails saying which case is missing.
+    # A foot case that cannot walk: the rigid plate on the gait found with the toe joint (its
+    # own gait withheld), whose exo ankle passes the device's 8 rad/s at its second push-off
+    # (docs/wearer.md, "Rigid plate"). The study reports the two that walk, from their 4th
+    # stride (1-3 settle), and fails saying which case is missing.
     from exo_pantoe_control import orchestrate
+    from exo_pantoe_sim.body import reference
 
+    shipped = reference.load
+
+    def without_own_gaits(
+        speed: float = 1.1, path: str | None = None, foot_case: str | None = None
+    ) -> reference.ReferenceGait:
+        return shipped(speed, path)
+
+    monkeypatch.setattr(reference, "load", without_own_gaits)
     monkeypatch.setattr(orchestrate, "DYNAMIC_STUDY_READY", True)
     argv = ["--compare", "--wearer", "dynamic", "--fast", "--strides", "4", "--out", str(tmp_path)]
     assert main(argv) == 1
