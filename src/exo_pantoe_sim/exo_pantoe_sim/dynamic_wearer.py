@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -133,6 +134,7 @@ class DynamicWearer:
         self._regions = s.regions["r"]
         self._sole = s.grf["r"]
         self._tau = s.tau
+        self._per_tick_reads(s)
         self._pending = 0.0  # s of a write not yet stepped (dt not a multiple of the tick)
         self.ended = ""  # why the body stopped (a fall or an instability), once it has
         self._strides = -1
@@ -148,8 +150,9 @@ class DynamicWearer:
         """Hold `currents` [A] for dt [s]: whole body ticks, the remainder carried to the next
         write. Returns the number of ticks stepped. A fall ends the body (`ended`: reported
         as a latched fault in the feedback, the body not stepped again)."""
-        coupled = {n: currents.get(n) for n in self.coupling.names}
-        self.coupling.set_currents(coupled)
+        # what set_currents({n: currents.get(n) for n in names}) holds, without its key check
+        # (every key is a coupled joint's by construction)
+        self.coupling.currents = [currents.get(n) for n in self._coupled]
         self._pending += dt
         n = int(self._pending / self.tick + 1e-9)
         self._pending -= n * self.tick
@@ -174,11 +177,43 @@ class DynamicWearer:
                 self._event_time_in_write = self._event_time
         return n
 
+    def _per_tick_reads(self, s: Any) -> None:
+        """Index lists the per-tick reads pick with (`operator.itemgetter` on one `tolist()`
+        of a MuJoCo array: a numpy call per element, or on a 3-10 element array, costs more
+        than the whole pick; bench/dynamic_wearer.py)."""
+        sim = self.sim
+        heel, fore, toe = self._regions
+        self._mark_pick = itemgetter(heel, fore, *self._sole)
+        self._region_pick = itemgetter(heel, fore, toe)
+        # WEARER_JOINTS columns of qpos / qvel / sensordata; a welded toe picks the 0.0
+        # appended after the array's own values
+        nq, nv, ns = sim.model.nq, sim.model.nv, sim.model.nsensordata
+        q_idx, v_idx, t_idx = (
+            [nq] * len(WEARER_JOINTS),
+            [nv] * len(WEARER_JOINTS),
+            [ns] * len(WEARER_JOINTS),
+        )
+        for j, c in enumerate(sim.cols.tolist()):
+            q_idx[c] = int(sim.qadr[j])
+            v_idx[c] = int(sim.dadr[j])
+            t_idx[c] = s.tau.start + j
+        self._q_pick, self._qd_pick, self._tau_pick = (
+            itemgetter(*q_idx),
+            itemgetter(*v_idx),
+            itemgetter(*t_idx),
+        )
+        self._root_pick = itemgetter(*sim.root_q.tolist())
+        self._body_pick = itemgetter(*_BODY_COLS.tolist())
+        self._gt_pick = itemgetter(*self._gt_order.tolist())
+        self._coupled = self.coupling.names
+        g = self.gait
+        self._n, self._speed, self._stride_time = g.n, g.speed, g.stride_time
+        self._intended = g.q[:, [_ANKLE, _TOE]].tolist()  # per phase index: ankle, toe [rad]
+        self._demand = self.demand.tolist()
+
     def _mark(self, t: float) -> None:
-        sens = self._sens
-        heel, fore, _toe = (float(sens[i]) for i in self._regions)
-        total = float(sens[self._sole[0]] + sens[self._sole[1]])
-        marked = self.events.update(t, max(heel, 0.0), max(fore, 0.0), max(total, 0.0))
+        heel, fore, s0, s1 = self._mark_pick(self._sens.tolist())
+        marked = self.events.update(t, max(heel, 0.0), max(fore, 0.0), max(s0 + s1, 0.0))
         self._event = int(marked.event)
         self._event_time = float(marked.event_time)
         self._phase = int(marked.phase)
@@ -188,9 +223,8 @@ class DynamicWearer:
     # ---- sensing -------------------------------------------------------------------------
     def region_loads(self) -> tuple[float, float, float]:
         """True normal force of the exo foot's heel, forefoot and toe regions [N]."""
-        sens = self._sens
-        heel, fore, toe = (max(float(sens[i]), 0.0) for i in self._regions)
-        return heel, fore, toe
+        heel, fore, toe = self._region_pick(self._sens.tolist())
+        return max(heel, 0.0), max(fore, 0.0), max(toe, 0.0)
 
     def locked_toe_torque(self) -> float:
         """The welded toe's SEA torque [N m] (its plant is not coupled to the body)."""
@@ -199,47 +233,60 @@ class DynamicWearer:
     def ground_truth(self) -> GroundTruth:
         """This tick's truth (SimGroundTruth's fields; a welded toe reads 0 torque and work).
 
-        Written for cost (bench/dynamic_wearer.py): every float field in one array, put into
-        GroundTruth's field order by an index made once (`_field_order`)."""
-        sim, gait = self.sim, self.gait
+        Written for cost (bench/dynamic_wearer.py): plain floats from one `tolist()` per MuJoCo
+        array, put into GroundTruth's field order by one `itemgetter` made once
+        (`_field_order`); every value is the same float the arrays hold (no arithmetic
+        reordered)."""
+        sim = self.sim
         k = sim.phase_index()
         d = sim.data
-        q, qd = sim.joint_angles(), sim.joint_velocities()
-        tau = np.zeros(len(WEARER_JOINTS))
-        tau[sim.cols] = self._sens[self._tau]
-        feet = self.foot_forces.read(d)
+        sens = self._sens.tolist()
+        sens.append(0.0)  # what a welded toe reads
+        qpos = d.qpos.tolist()
+        qpos.append(0.0)
+        qvel = d.qvel.tolist()
+        qvel.append(0.0)
+        q, qd, tau = self._q_pick(qpos), self._qd_pick(qvel), self._tau_pick(sens)
+        feet = self.foot_forces.read(d, sens)
         book = self.book
-        sens = self._sens
         coupled = self.coupling.torques
         toe_device = coupled[self._toe_k] if self._toe_k >= 0 else self.locked_toe_torque()
-        head = (
-            100.0 * k / gait.n,
-            gait.speed,
-            gait.stride_time,
-            gait.q[k, _ANKLE],
-            gait.q[k, _TOE],
+        intended = self._intended[k]
+        body = self._body_pick
+        s0, s1 = self._sole
+        values = [
+            100.0 * k / self._n,
+            self._speed,
+            self._stride_time,
+            intended[0],
+            intended[1],
             q[_ANKLE],
             q[_TOE],
             coupled[self._ankle_k],
             toe_device,
             tau[_ANKLE],
             tau[_TOE],
-            self.demand[k],
-            sens[self._sole[0]] + sens[self._sole[1]],
-            feet.center_of_pressure,
+            self._demand[k],
+            sens[s0] + sens[s1],
             *feet.normal,
             *feet.tangential,
             0.0 if book.energy0 is None else book.energy - book.energy0,
             0.0,  # work_exo_toe when a welded toe has no wearer actuator (else unused)
-        )
-        values = np.concatenate(
-            (head, d.qpos[sim.root_q], q[_BODY_COLS], tau[_BODY_COLS], tau * qd, book.settled_work)
-        )
-        # a NaN (the centre of pressure in swing) becomes the math.nan object again, so that
-        # two equal runs' ground truths compare equal (a tuple compares NaN by identity)
-        ordered = [math.nan if math.isnan(v) else v for v in values[self._gt_order].tolist()]
+            *self._root_pick(qpos),
+            *body(q),
+            *body(tau),
+            *[t * w for t, w in zip(tau, qd, strict=True)],
+            *book.settled_work.tolist(),
+        ]
+        # A NaN becomes the math.nan object, so that two equal runs' ground truths compare
+        # equal (a tuple compares NaN by identity); the sum is NaN if any value is. The centre
+        # of pressure (NaN in every swing) is last, outside the sum.
+        if math.isnan(sum(values)):
+            values = [math.nan if math.isnan(v) else v for v in values]
+        cop = feet.center_of_pressure
+        values.append(math.nan if math.isnan(cop) else cop)
         counts = (self._phase, self._event_in_write, max(self._strides, 0))
-        return GroundTruth._make((*counts, *ordered, self._event_time_in_write))
+        return GroundTruth._make((*counts, *self._gt_pick(values), self._event_time_in_write))
 
 
 # the body joints whose angle and wearer torque have fields of their own (the exo ankle's and
@@ -259,7 +306,6 @@ _HEAD = [
     "toe_wearer_torque",
     "ankle_moment_demand",
     "vertical_grf",
-    "center_of_pressure",
     "heel_normal_force",
     "forefoot_normal_force",
     "toe_normal_force",
@@ -273,7 +319,8 @@ _HEAD = [
 
 def _field_order(work_fields: list[str]) -> np.ndarray:
     """Index of GroundTruth's float fields (all after phase, event, stride) into the value
-    array `ground_truth` builds: _HEAD, pelvis, body angles, body torques, powers, works."""
+    list `ground_truth` builds: _HEAD, pelvis, body angles, body torques, powers, works, and
+    the centre of pressure."""
     joints = [GT_JOINTS[i] for i in _BODY_COLS]
     names = [
         *_HEAD,
@@ -284,6 +331,7 @@ def _field_order(work_fields: list[str]) -> np.ndarray:
         *(f"{j}_wearer_torque" for j in joints),
         *(f"{j}_wearer_power" for j in GT_JOINTS),
         *work_fields,
+        "center_of_pressure",
     ]
     if "work_exo_toe" in work_fields:  # the toe's own book, not _HEAD's placeholder
         names[_HEAD.index("work_exo_toe")] = ""

@@ -167,10 +167,11 @@ class FootSensorModel:
         nan = math.nan
         h = f = t = nan
         total = nan
-        if self._fsr:
-            h = self._fsr_reading(heel, p.heel_offset_n)
-            f = self._fsr_reading(forefoot, p.forefoot_offset_n)
-            t = self._fsr_reading(toe, p.toe_offset_n)
+        if self._fsr:  # _fsr_reading inline (per tick): the same draws in the same order
+            gauss, sd, sat = self._rng.gauss, self._fsr_sd, p.fsr_saturation_n
+            h = min(heel + p.heel_offset_n + gauss(0.0, sd), sat)
+            f = min(forefoot + p.forefoot_offset_n + gauss(0.0, sd), sat)
+            t = min(toe + p.toe_offset_n + gauss(0.0, sd), sat)
             total = h + f + t
         if self._cell:
             total = min(

@@ -187,7 +187,8 @@ class SeaPlant:
         # float objects themselves: the end state of a step is asked for four times (its energy,
         # the sensors, the device torque, the next step's start), and a write to the public
         # state is a new object, so it can never hit a stale entry.
-        self._partials_key: tuple[float, float] | None = None
+        self._partials_qj: float | None = None
+        self._partials_qm: float | None = None
         self._partials_val = (0.0, 0.0, 0.0)
         # `_energy` at the last (joint angle, motor angle), the same way: a step's end energy
         # is its successor's start energy.
@@ -207,6 +208,40 @@ class SeaPlant:
         self.last_mean_current = 0.0  # mean winding current [A]
         self.last_load_torque = 0.0  # mean load (wearer) torque on the joint [N m]
         self.last_device_torque = 0.0  # mean device torque on the joint [N m]
+        # `_advance`'s constants in one tuple: one unpack per call instead of ~40 attribute
+        # look-ups (the step runs twice per tick with the dynamic wearer)
+        self._step_constants = (
+            self._k,
+            self._tension_only,
+            self._ratio,
+            self._kt,
+            self._R,
+            self._L,
+            self._J,
+            self._fc,
+            self._b,
+            self._fwd_loss,
+            self._back_loss,
+            self._vmax,
+            self._I,
+            self._locked,
+            self._external,
+            self._stop_lo,
+            self._stop_hi,
+            self._ks,
+            self._bs,
+            *self._g,
+            self._ankle,
+            self._nut_lo,
+            self._nut_hi,
+            self._k_end,
+            self._c_end,
+            self._vdiode,
+            self._ron2,
+            self._ksw,
+            self._pq,
+            self._vd2,
+        )
 
     # ---- set-up ---------------------------------------------------------------------------
     def reset(self, joint_angle: float, motor_angle: float | None = None) -> None:
@@ -253,11 +288,11 @@ class SeaPlant:
 
     def _partials(self, qj: float, qm: float) -> tuple[float, float, float]:
         """`linkage.partials(qj, ratio * qm)`, remembered for the last (qj, qm) objects."""
-        key = self._partials_key
-        if key is not None and key[0] is qj and key[1] is qm:
+        if self._partials_qj is qj and self._partials_qm is qm:
             return self._partials_val
         val = self.joint.linkage.partials(qj, self._ratio * qm)
-        self._partials_key = (qj, qm)
+        self._partials_qj = qj
+        self._partials_qm = qm
         self._partials_val = val
         return val
 
@@ -298,14 +333,25 @@ class SeaPlant:
         q0 = self.joint_angle
         w0 = self.joint_velocity
         self._ext_end = (joint_angle, joint_velocity)
-        self._advance(current, h, FREE_LIMB)
-        e = self.last_energy
+        battery, losses, copper, fric, screw, work, d_spring, d_rotor, d_ind = self._advance(
+            current, h, FREE_LIMB
+        )
         booked = applied_torque * 0.5 * h * (w0 + joint_velocity)
         transit = 0.5 * self.device_torque() * (joint_angle - q0)
         d_transit = transit - self.work_in_transit
         self.work_in_transit = transit
-        self.last_energy = e._replace(
-            joint_work=booked, coupling=e.joint_work - booked - d_transit, d_transit=d_transit
+        self.last_energy = EnergyTerms(
+            battery,
+            losses,
+            copper,
+            fric,
+            screw,
+            booked,
+            d_spring,
+            d_rotor,
+            d_ind,
+            work - booked - d_transit,
+            d_transit,
         )
         self.last_device_torque = applied_torque
 
@@ -314,39 +360,53 @@ class SeaPlant:
         """Hold the current set-point (None = open circuit) for dt seconds."""
         if self._external:
             raise PlantError(f"{self.joint.name}: an external-joint plant steps with step_external")
-        self._advance(current, dt, load)
+        self.last_energy = EnergyTerms(*self._advance(current, dt, load))
 
-    def _advance(self, current: float | None, dt: float, load: JointLoad) -> None:
+    def _advance(
+        self, current: float | None, dt: float, load: JointLoad
+    ) -> tuple[float, float, float, float, float, float, float, float, float]:
+        """Integrate over dt; returns the write's EnergyTerms up to d_inductance."""
         n = self.substeps
         iters = self.iterations
         h = dt / n
         hh = 0.5 * h
         # constants into locals (attribute look-ups dominate CPython's cost here)
-        k = self._k
-        tension_only = self._tension_only
-        ratio = self._ratio
-        kt = self._kt
-        R = self._R
-        Lw = self._L
-        J = self._J
-        fc = self._fc
-        b = self._b
-        fwd_loss = self._fwd_loss
-        back_loss = self._back_loss
-        vmax = self._vmax
-        I = self._I
-        locked = self._locked
-        external = self._external
-        stop_lo = self._stop_lo
-        stop_hi = self._stop_hi
-        ks = self._ks
-        bs = self._bs
-        g0, g1, g2, x_rest, g4 = self._g
-        ankle = self._ankle
-        nut_lo = self._nut_lo
-        nut_hi = self._nut_hi
-        k_end = self._k_end
-        c_end = self._c_end
+        (
+            k,
+            tension_only,
+            ratio,
+            kt,
+            R,
+            Lw,
+            J,
+            fc,
+            b,
+            fwd_loss,
+            back_loss,
+            vmax,
+            I,
+            locked,
+            external,
+            stop_lo,
+            stop_hi,
+            ks,
+            bs,
+            g0,
+            g1,
+            g2,
+            x_rest,
+            g4,
+            ankle,
+            nut_lo,
+            nut_hi,
+            k_end,
+            c_end,
+            vdiode,
+            ron2,
+            ksw,
+            pq,
+            vd2,
+        ) = self._step_constants
         Kl, Bl, th_ref, w_ref, tau_ff = load
         th_ref += hh * w_ref  # the reference moves on at its velocity over the write
         F = q_m = tau_dev = f_applied = cap = cap_screw = tau_static = damp = 0.0
@@ -371,7 +431,6 @@ class SeaPlant:
         i_prev = self.current
         i0 = i_prev
         e_spring0 = self._energy(qj, qm)
-        x0 = self._deflection(qj, ratio * qm)
         ke0 = 0.5 * J * wm * wm
 
         cos = math.cos
@@ -379,6 +438,14 @@ class SeaPlant:
         sqrt = math.sqrt
         g00 = g0 * g0
         g0x2 = 2.0 * g0
+        # the spring's exact deflection at the start (linkage geometry, value only)
+        nut = ratio * qm
+        if ankle:
+            L = g2 + nut
+            x0 = sqrt(g00 + L * L - g0x2 * L * cos(qj + g1)) - x_rest
+        else:
+            beta = g1 + qj
+            x0 = math.hypot(g0 * cos(beta) + g2 + nut, g0 * sin(beta) - g4) - x_rest
         last_it = iters - 1
         copper = em = fric = screw = work = vsum = isum = losses = tload = tdev = 0.0
         for _ in range(n):
@@ -388,10 +455,10 @@ class SeaPlant:
                 lo = (-vmax - emf) / R
                 hi = (vmax - emf) / R
                 i = lo if i_set < lo else (hi if i_set > hi else i_set)
-            elif emf > self._vdiode:
-                i = -(emf - self._vdiode) / R
-            elif emf < -self._vdiode:
-                i = -(emf + self._vdiode) / R
+            elif emf > vdiode:
+                i = -(emf - vdiode) / R
+            elif emf < -vdiode:
+                i = -(emf + vdiode) / R
             else:
                 i = 0.0
             # Implicit midpoint: forces at the midpoint of the substep, found by fixed-point
@@ -546,9 +613,9 @@ class SeaPlant:
             isum += h * i
             ai = abs(i)
             if enabled:
-                losses += h * (self._ron2 * i * i + self._ksw * ai + self._pq)
+                losses += h * (ron2 * i * i + ksw * ai + pq)
             else:
-                losses += h * self._vd2 * ai
+                losses += h * vd2 * ai
             i_prev = i
 
         if external:  # the joint's end state is the body model's, exactly
@@ -563,9 +630,6 @@ class SeaPlant:
         d_spring = self._energy(qj, qm) - e_spring0
         d_rotor = 0.5 * J * wm * wm - ke0
         battery = losses + copper + em + d_ind
-        self.last_energy = EnergyTerms(
-            battery, losses, copper, fric, screw, work, d_spring, d_rotor, d_ind
-        )
         self.last_motor_voltage = (vsum + Lw * (i_prev - i0)) / dt
         self.last_bus_current = battery / (self._vbus * dt)
         self.last_mean_current = isum / dt
@@ -577,15 +641,7 @@ class SeaPlant:
             self._thermal_decay = math.exp(-dt / self._tau_th)
             self._thermal_decay_dt = dt
         self.winding_temperature = t_inf + (self.winding_temperature - t_inf) * self._thermal_decay
-
-    def _deflection(self, qj: float, nut: float) -> float:
-        """Spring deflection for joint angle and nut position [m] (value only)."""
-        g0, g1, g2, g3, g4 = self._g
-        if self._ankle:
-            L = g2 + nut
-            return math.sqrt(g0 * g0 + L * L - 2.0 * g0 * L * math.cos(qj + g1)) - g3
-        beta = g1 + qj
-        return math.hypot(g0 * math.cos(beta) + g2 + nut, g0 * math.sin(beta) - g4) - g3
+        return battery, losses, copper, fric, screw, work, d_spring, d_rotor, d_ind
 
     def _energy(self, qj: float, qm: float) -> float:
         """Elastic energy: the spring plus the ball-screw end stop if it is engaged

@@ -59,6 +59,11 @@ class JointSensors:
         self._sd_x = params.deflection_noise * params.noise_scale
         self._sd_i = params.current_noise * params.noise_scale
         self._last_counts: int | None = None
+        self._offsets = (
+            params.encoder_offset_counts,
+            params.deflection_offset,
+            params.current_offset,
+        )
 
     def counts(self, plant: SeaPlant) -> int:
         """Raw encoder counts for the plant's true motor angle."""
@@ -66,19 +71,16 @@ class JointSensors:
 
     def sample(self, plant: SeaPlant, dt: float | None) -> RawJointReading:
         """Readings now; `dt` is the interval since the previous sample (None: first one)."""
-        p = self.params
+        counts_offset, x_offset, i_offset = self._offsets
         gauss = self._rng.gauss
-        counts = self.counts(plant)
-        if dt is None or self._last_counts is None:
-            velocity = 0.0
-        else:
-            velocity = (counts - self._last_counts) * self._rad_per_count / dt
+        counts = math.floor(plant.motor_angle * self._cpr_per_rad) + counts_offset  # as counts()
+        last = self._last_counts
+        velocity = 0.0 if dt is None or last is None else (counts - last) * self._rad_per_count / dt
         self._last_counts = counts
-        x = plant.spring_deflection() + p.deflection_offset + gauss(0.0, self._sd_x)
+        x = plant.spring_deflection() + x_offset + gauss(0.0, self._sd_x)
         if self._res > 0.0:
             x = round(x / self._res) * self._res
-        i_true = plant.last_mean_current
-        current = i_true + p.current_offset + gauss(0.0, self._sd_i)
+        current = plant.last_mean_current + i_offset + gauss(0.0, self._sd_i)
         return RawJointReading(
             encoder_counts=counts,
             motor_velocity=velocity,

@@ -105,6 +105,8 @@ class EnergyBook:
         # views into MuJoCo's fixed-size arrays (the efc arrays live in the arena: read per step)
         self._qvel, self._qderiv = d.qvel, d.qDeriv
         self._qfrc_act, self._qfrc_app = d.qfrc_actuator, d.qfrc_applied
+        self._qfrc_con = d.qfrc_constraint
+        self._dev_list = self._dev.tolist()
         self._v0 = np.zeros(nv)
         self._w = np.zeros(len(self.names))  # the last step's works
         self._wpos = np.zeros(len(self.names))
@@ -161,12 +163,19 @@ class EnergyBook:
             act = (self._qfrc_act + (self._qderiv[self._ddiag] + self._damp) * dv) * vm
             w[i + 1] = (d.qfrc_passive - d.qfrc_spring - self._damp * dv) @ vm
         else:
-            act = (self._qfrc_act + self._qderiv[self._ddiag] * dv) * vm
-        w[: len(self._dev)] = (self._qfrc_app * vm)[self._dev]
+            # (qfrc_act + D dv) vm, in place on the gathered D (the same products and sums)
+            act = self._qderiv[self._ddiag]
+            act *= dv
+            act += self._qfrc_act
+            act *= vm
+        # the device's one or two DOFs as plain floats (cheaper than a numpy product and gather)
+        app = self._qfrc_app
+        for k, dof in enumerate(self._dev_list):
+            w[k] = app.item(dof) * vm.item(dof)
         w[self._i_act : i] = act[self._adof]
         # constraint work: qfrc_constraint = J' f, so (J' f) . v_mid = sum over rows f J v_mid;
         # the rows themselves only for the joint limits (rare) and the normal/friction split
-        total = d.qfrc_constraint @ vm
+        total = self._qfrc_con @ vm
         c0 = d.nl  # MuJoCo's row order: equality, friction (none: __init__), limits, contacts
         if c0 or self._split:
             nefc = d.nefc

@@ -70,6 +70,9 @@ class GroundTruthEvents:
             raise BodyError(f"body_weight must be > 0 N, got {body_weight}")
         self._t = thresholds or EventThresholds()
         self._bw = body_weight
+        self._on_n, self._off_n = self._t.on, self._t.off  # read every tick
+        # the answer of a tick without an event, per phase (Marked is frozen: shared)
+        self._none = {phase: Marked(Event.NONE, phase, math.nan) for phase in Phase}
         self.phase = Phase.UNKNOWN
         self._loaded = False
         self._heel = False
@@ -83,31 +86,31 @@ class GroundTruthEvents:
         self._valley = math.inf
         self._valley_time = math.nan
 
-    def _on(self, state: bool, force: float) -> bool:
-        """Hysteresis: a region switches on above `on` and off below `off`."""
-        return force > self._t.off if state else force > self._t.on
-
     def update(self, t: float, heel: float, forefoot: float, total: float) -> Marked:
         """One tick: the heel and forefoot regions' and the whole foot's normal force [N]."""
         if not t > self._last_time:
             raise BodyError(
                 f"GroundTruthEvents.update: time must increase, got {t} after {self._last_time}"
             )
-        for name, value in (("heel", heel), ("forefoot", forefoot), ("total", total)):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise BodyError(
-                    f"GroundTruthEvents.update: {name} must be a force >= 0 N, got {value}"
-                )
+        # each force finite and >= 0 (a NaN fails every comparison); the message names it
+        if not (0.0 <= heel < math.inf and 0.0 <= forefoot < math.inf and 0.0 <= total < math.inf):
+            for name, value in (("heel", heel), ("forefoot", forefoot), ("total", total)):
+                if not (math.isfinite(value) and value >= 0.0):
+                    raise BodyError(
+                        f"GroundTruthEvents.update: {name} must be a force >= 0 N, got {value}"
+                    )
         self._last_time = t
         was_loaded = self._loaded
-        self._loaded = self._on(self._loaded, total)
-        self._heel = self._on(self._heel, heel)
-        self._forefoot = self._on(self._forefoot, forefoot)
+        # hysteresis: a region switches on above `on` and off below `off`
+        on, off = self._on_n, self._off_n
+        self._loaded = total > off if was_loaded else total > on
+        self._heel = heel > off if self._heel else heel > on
+        self._forefoot = forefoot > off if self._forefoot else forefoot > on
         if was_loaded and not self._loaded:
             self._unloaded_since = t
         event = self._next_event(t, was_loaded, total / self._bw)
         if event is Event.NONE:
-            return Marked(Event.NONE, self.phase, math.nan)
+            return self._none[self.phase]
         self.phase = PHASE_AFTER[event]
         when = self._valley_time if event is Event.MS else t
         if event is Event.MS or event is Event.HS:

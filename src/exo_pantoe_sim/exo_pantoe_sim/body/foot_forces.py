@@ -24,6 +24,8 @@ millimetre inside it): under 1 mm in walking.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from operator import itemgetter
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -76,15 +78,18 @@ class FootForceSensors:
             name, comp = item.split("_")
             index.append(sensor(f"grf_{name}_{leg}") + contact_component(name, comp))
         self._index = np.array(index)
+        self._pick = itemgetter(*index)
         self._rear = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"rearfoot_{leg}"))
         if self._rear < 0:
             raise BodyError(f"foot forces: the model has no rearfoot_{leg}")
         self._heel_offset = float(params["ankle_from_heel"])  # the rearfoot's origin: the ankle
 
-    def read(self, d: Any) -> FootForces:
-        (hx, hz, fx, fz, rx, rz, rty, rpx, rpz, tx, tz, tty, tpx, tpz) = d.sensordata[
-            self._index
-        ].tolist()
+    def read(self, d: Any, sensordata: Sequence[float] | None = None) -> FootForces:
+        """This tick's forces from `d` (`sensordata`: d.sensordata as a list, if the caller
+        has made one: picking from it is cheaper than indexing the array)."""
+        (hx, hz, fx, fz, rx, rz, rty, rpx, rpz, tx, tz, tty, tpx, tpz) = (
+            d.sensordata[self._index].tolist() if sensordata is None else self._pick(sensordata)
+        )
         # the regions' sensors give the foot's force on the world: negated
         normal = (-hz, -fz, tz)
         tangential = (-hx, -fx, tx)
@@ -95,6 +100,10 @@ class FootForceSensors:
         moment = rpx * rz - rty - rpz * rx + tpx * tz - tty - tpz * tx
         cop_x = moment / vertical
         rear = self._rear
-        pos, mat = d.xpos[rear], d.xmat[rear]
-        s = (cop_x - pos[0]) * mat[0] - pos[2] * mat[6] + self._heel_offset
+        pos, mat = d.xpos, d.xmat  # (nbody, 3), (nbody, 9); item(): plain floats
+        s = (
+            (cop_x - pos.item(rear, 0)) * mat.item(rear, 0)
+            - pos.item(rear, 2) * mat.item(rear, 6)
+            + self._heel_offset
+        )
         return FootForces(s, normal, tangential, vertical, rx + tx, cop_x)
