@@ -170,7 +170,7 @@ def _split() -> tuple[dict[str, float], float, int]:
         if total < best[0]:
             best = (total, dict(timers.spent), timers.calls)
     _, spent, calls = best
-    own = {p: spent[p] - sum(spent[c] for c in _NESTED.get(p, ())) for p in spent}
+    own = {p: spent[p] - sum(spent.get(c, 0.0) for c in _NESTED.get(p, ())) for p in spent}
     probe = _Timers()
     noop = probe.timed(lambda: None, "noop")
     t0 = time.perf_counter()

@@ -175,7 +175,9 @@ class EnergyBook:
         w[self._i_act : i] = act[self._adof]
         # constraint work: qfrc_constraint = J' f, so (J' f) . v_mid = sum over rows f J v_mid;
         # the rows themselves only for the joint limits (rare) and the normal/friction split
-        total = self._qfrc_con @ vm
+        # ndarray.dot: the same DOUBLE_dot (BLAS ddot) as `@` on two vectors, without matmul's
+        # gufunc dispatch (half the cost on these 11-element vectors)
+        total = self._qfrc_con.dot(vm)
         c0 = d.nl  # MuJoCo's row order: equality, friction (none: __init__), limits, contacts
         if c0 or self._split:
             nefc = d.nefc
