@@ -292,17 +292,18 @@ class BodySim:
         self.tick_count += 1
         if self._kt > 0.0 or self._bt > 0.0:
             self._store_share()
+        # item(): plain floats, whose compare and arithmetic cost less than numpy scalars'
         qpos = self._qpos
-        z = qpos[self._z_adr]
+        z = qpos.item(self._z_adr)
         if (
             not z >= self.pelvis_low  # also true for NaN
-            or not -TRUNK_PITCH_LIMIT <= qpos[self._pitch_adr] <= TRUNK_PITCH_LIMIT
+            or not -TRUNK_PITCH_LIMIT <= qpos.item(self._pitch_adr) <= TRUNK_PITCH_LIMIT
             or self._count_nonzero(self._warnings)
         ):
             self._raise_ended()
         sens = self._sens
         if self.guide_limit:
-            fx, fz = sens[self._gx], sens[self._gx + 1]
+            fx, fz = sens.item(self._gx), sens.item(self._gx + 1)
             if fx * fx + fz * fz > self._guide_limit_sq:
                 self._raise_ended()
         return sens
@@ -311,21 +312,22 @@ class BodySim:
         """The wearer keeps the trunk upright with the stance hips: a hip extension torque
         against forward pitch (a hip flexion torque on a planted thigh pitches the trunk
         forward), split between the legs by their share of last tick's vertical GRF."""
-        share = self._ud[0]  # written by the previous tick (or start), restored with the state
+        share = self._ud.item(0)  # written by the previous tick (or start), restored with it
         if share < 0.0:
             return
         k = (self.tick_count + self.phase0) % self.gait.n
-        err = self._qpos[self._pitch_adr] - self._pitch_ref[k]
-        tau = -(self._kt * err + self._bt * self.data.qvel[self._pitch_dof])
-        ctrl[0] += tau * share
-        ctrl[self._ctrl_hip_l] += tau * (1.0 - share)
+        err = self._qpos.item(self._pitch_adr) - self._pitch_ref.item(k)
+        tau = -(self._kt * err + self._bt * self.data.qvel.item(self._pitch_dof))
+        hip_l = self._ctrl_hip_l
+        ctrl[0] = ctrl.item(0) + tau * share
+        ctrl[hip_l] = ctrl.item(hip_l) + tau * (1.0 - share)
 
     def _store_share(self) -> None:
         """userdata[0] = the right leg's share of the vertical GRF in sensordata, -1 if no
         foot is loaded (the balance's input at the next tick)."""
         sens = self._sens
-        fr = sens[self._grf_r[0]] + sens[self._grf_r[1]]
-        fl = sens[self._grf_l[0]] + sens[self._grf_l[1]]
+        fr = sens.item(self._grf_r[0]) + sens.item(self._grf_r[1])
+        fl = sens.item(self._grf_l[0]) + sens.item(self._grf_l[1])
         total = fr + fl
         self._ud[0] = fr / total if total > 1.0 else -1.0
 
