@@ -253,13 +253,17 @@ def test_nominal_walking_on_the_body_latches_no_safety_fault(
     assert peak == pytest.approx(90.0) if strength == 0.5 else 90.0 < peak < 180.0
 
 
-def test_the_rigid_plate_walks_its_own_gait_with_no_safety_fault(tmp_path: Path) -> None:
+@pytest.mark.parametrize("strength", [1.0, 0.5])
+def test_the_rigid_plate_walks_its_own_gait_with_no_safety_fault(
+    strength: float, tmp_path: Path
+) -> None:
     # Issue 14: the rigid plate on its own gait (the 1.1 m/s gait trajectory-optimised on the
     # welded toe, docs/wearer.md "Rigid plate"), the whole stack in fast mode. On the gait found
     # with a toe joint the plate pivoted on its tip and the exo ankle passed the device's
     # 8 rad/s at the second push-off (FAULT_LIMIT at 1.82 s with this seed): 3 strides walk
     # past it. The plate stays welded (toe angle 0) and the body stands on it.
     s = scen.load("rigid_plate").with_overrides(strides=3, seed=2)
+    s = s.with_node_parameter("hardware_node", "sim.strength", strength)
     result = run_fast(
         s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), tmp_path / "b"
     )
