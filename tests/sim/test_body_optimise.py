@@ -160,6 +160,18 @@ def test_the_objective_walks_its_foot_case_and_the_header_names_any_but_the_defa
     assert [k for k in named if k != "foot_case"] == list(default)
 
 
+def test_the_header_records_the_bodys_overridden_values(base: reference.ReferenceGait) -> None:
+    # a weak ankle's gait (docs/wearer.md "A weak ankle's own gait") was trained on a body with
+    # `--set strength=0.25`: its header says so; the packaged body's header is as before
+    res = CmaResult(np.zeros(Layout().size), 1.0, 1, [1.0])
+    default = provenance(base, res, Search(), Layout(), Objective(), p=P)
+    assert default == provenance(base, res, Search(), Layout(), Objective())
+    assert default["body"] == reference.load(1.1).provenance["body"]
+    weak = provenance(base, res, Search(), Layout(), Objective(), p=P.with_values(strength=0.25))
+    assert weak["body"] == "the packaged body.yaml of this commit with overrides: strength=0.25"
+    assert list(weak) == list(default)
+
+
 def test_a_gait_retimed_to_a_stride_time_keeps_its_paths(base: reference.ReferenceGait) -> None:
     # the 1.3 m/s search's start: the 1.1 gait retimed to the speed model's 1.057 s stride
     g = reference.time_scaled(base, 1.3, 1.057)

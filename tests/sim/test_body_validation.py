@@ -7,6 +7,7 @@ body's walk is `exo-pantoe-sim validate` (docs/wearer.md "Validation").
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -353,3 +354,26 @@ def test_the_rigid_plate_gait_walks_21_strides_on_the_rigid_plate_with_its_rows(
     result = evaluate(trace, P, TICK)
     assert result.mean_speed == pytest.approx(1.1, abs=0.01)
     assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_RIGID_PLATE
+
+
+def test_a_strength_without_its_own_gait_walks_the_speeds_and_the_plate_its_own() -> None:
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.errors import BodyParameterError
+
+    shared = reference.load(1.1)
+    rigid = reference.load(1.1, foot_case="rigid_plate")
+    for strength in (0.5, 1.5, 0.0):
+        for case in (None, "passive_toe", "active_toe"):
+            assert (
+                reference.load(1.1, foot_case=case, strength=strength).to_csv() == shared.to_csv()
+            )
+    # the rigid plate walks its own gait at every strength (docs/wearer.md "Rigid plate")
+    for strength in (0.25, 0.5, 1.0):
+        assert reference.load(1.1, foot_case="rigid_plate", strength=strength).to_csv() == (
+            rigid.to_csv()
+        )
+    assert reference.load(0.9, strength=0.25).to_csv() == reference.load(0.9).to_csv()
+    assert reference.strength_tag(0.25) == "s0p25" and reference.strength_tag(1) == "s1p0"
+    for bad in (-0.1, math.nan, math.inf):
+        with pytest.raises(BodyParameterError, match=r"strength: .* must be a finite value >= 0"):
+            reference.load(1.1, strength=bad)

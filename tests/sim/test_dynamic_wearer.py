@@ -333,7 +333,10 @@ def test_the_study_goes_on_past_a_foot_case_that_cannot_walk(
     shipped = reference.load
 
     def without_own_gaits(
-        speed: float = 1.1, path: str | None = None, foot_case: str | None = None
+        speed: float = 1.1,
+        path: str | None = None,
+        foot_case: str | None = None,
+        strength: float = 1.0,
     ) -> reference.ReferenceGait:
         return shipped(speed, path)
 

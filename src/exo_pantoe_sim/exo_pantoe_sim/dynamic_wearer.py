@@ -82,6 +82,7 @@ def _gait(values: Mapping[str, Any]) -> Any:
             return reference.load(
                 float(values["speed"]),
                 foot_case="rigid_plate" if values["rigid_plate"] else None,  # its own gait
+                strength=float(values["strength"]),  # a weak ankle's own gait where shipped
             )
         except BodyError as exc:
             why = f"speed {values['speed']} m/s: {exc}"

@@ -83,11 +83,12 @@ def cmd_validate(args: argparse.Namespace) -> int:
         gait = reference.load(path=args.gait)
     else:
         # the gait shipped for this speed if there is one (1.1, 0.9, 1.3), else the 1.1 m/s gait
-        # time-scaled (docs/wearer.md); each the foot case's own where one is shipped
+        # time-scaled (docs/wearer.md); each the foot case's (and the strength's) own where one
+        # is shipped
         try:
-            base = reference.load(args.speed, foot_case=args.foot_case)
+            base = reference.load(args.speed, foot_case=args.foot_case, strength=p["strength"])
         except BodyParameterError:
-            base = reference.load(1.1, foot_case=args.foot_case)
+            base = reference.load(1.1, foot_case=args.foot_case, strength=p["strength"])
         gait = (
             base if abs(args.speed - base.speed) < 1e-9 else reference.time_scaled(base, args.speed)
         )

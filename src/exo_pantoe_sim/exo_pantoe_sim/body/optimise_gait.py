@@ -325,7 +325,7 @@ def optimise(
             log=log,
         )
     gait = apply(base, res.x, layout)
-    gait.provenance = provenance(base, res, search, layout, objective)
+    gait.provenance = provenance(base, res, search, layout, objective, p=p)
     return gait, res
 
 
@@ -350,8 +350,22 @@ def canonical(gait: ReferenceGait) -> ReferenceGait:
 
 
 def provenance(
-    base: ReferenceGait, res: CmaResult, search: Search, layout: Layout, objective: Objective
+    base: ReferenceGait,
+    res: CmaResult,
+    search: Search,
+    layout: Layout,
+    objective: Objective,
+    *,
+    p: BodyParams | None = None,
 ) -> dict[str, str]:
+    # the body's overridden values (`--set`, with_values) are part of what the gait was
+    # trained on: a weak ankle's gait records its strength
+    overrides = {} if p is None else {k: p[k] for k in p if p.entry(k).source == "override"}
+    body = "the packaged body.yaml of this commit unless overridden"
+    if overrides:
+        body = "the packaged body.yaml of this commit with overrides: " + " ".join(
+            f"{k}={v!r}" for k, v in overrides.items()
+        )
     return {
         "source": "optimise_gait: shooting trajectory optimisation (tracking simulation) of "
         "the base gait below; guide targets and start state are the base's",
@@ -361,7 +375,7 @@ def provenance(
             if k in base.provenance
         },
         "stride_time_s": f"{base.stride_time:.4f}",
-        "body": "the packaged body.yaml of this commit unless overridden",
+        "body": body,
         "objective": f"{objective!r}: validation rows of exo strides {objective.first}.."
         f"{objective.last} of a fresh walk (S1, the check's own data), each scaled to its band, "
         "squared, hinge x50 beyond 0.9 of it; hip/knee tracking in S1's SD; exo ankle range "

@@ -145,15 +145,24 @@ class ReferenceGait:
 
 
 def load(
-    speed: float = 1.1, path: str | Path | None = None, foot_case: str | None = None
+    speed: float = 1.1,
+    path: str | Path | None = None,
+    foot_case: str | None = None,
+    strength: float = 1.0,
 ) -> ReferenceGait:
     """The shipped reference gait for `speed` (data/reference_gait_<speed>.csv) or a file.
 
     With a foot case (mjcf.FOOT_CASES), that foot's own gait for the speed when one is shipped
     (data/reference_gait_<speed>_<foot_case>.csv: a gait the body was trained on with that
-    foot, docs/wearer.md "Rigid plate"), else the speed's gait as without one."""
+    foot, docs/wearer.md "Rigid plate"), else the speed's gait as without one. With a
+    `strength` other than 1 (body params: the exo ankle's torque capacity), the hinged-toe
+    feet (no foot case, passive_toe, active_toe) walk the gait trained with that weak ankle
+    when one is shipped for exactly that strength (data/reference_gait_<speed>_s<strength>.csv,
+    docs/wearer.md "A weak ankle's own gait"); the rigid plate keeps its own at every strength."""
     if path is not None:
         return ReferenceGait.from_csv(Path(path).read_text())
+    if not (math.isfinite(strength) and strength >= 0.0):
+        raise BodyParameterError(f"strength: {strength!r} must be a finite value >= 0")
     data = resources.files("exo_pantoe_sim.body").joinpath("data")
     tag = f"{speed:.1f}mps".replace(".", "p", 1)
     if foot_case is not None:
@@ -164,6 +173,10 @@ def load(
         own = data.joinpath(f"reference_gait_{tag}_{foot_case}.csv")
         if own.is_file():
             return ReferenceGait.from_csv(own.read_text())
+    if strength != 1.0 and foot_case != "rigid_plate":
+        weak = data.joinpath(f"reference_gait_{tag}_{strength_tag(strength)}.csv")
+        if weak.is_file():
+            return ReferenceGait.from_csv(weak.read_text())
     name = f"reference_gait_{tag}.csv"
     res = data.joinpath(name)
     if not res.is_file():
@@ -171,6 +184,11 @@ def load(
             f"no shipped reference gait for {speed} m/s (looked for data/{name})"
         )
     return ReferenceGait.from_csv(res.read_text())
+
+
+def strength_tag(strength: float) -> str:
+    """A strength's file-name tag: 0.25 -> s0p25 (repr's shortest digits, so exact)."""
+    return "s" + repr(float(strength)).replace(".", "p", 1)
 
 
 def time_scaled(
