@@ -377,3 +377,32 @@ def test_a_strength_without_its_own_gait_walks_the_speeds_and_the_plate_its_own(
     for bad in (-0.1, math.nan, math.inf):
         with pytest.raises(BodyParameterError, match=r"strength: .* must be a finite value >= 0"):
             reference.load(1.1, strength=bad)
+
+
+def test_a_strengths_own_gait_is_the_hinged_feets_at_that_strength_only(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # none is shipped yet (docs/wearer.md "A weak ankle's own gait"): a package data folder with
+    # one, the 0.9 m/s gait standing in for a 1.1 m/s gait trained at strength 0.25
+    from importlib import resources
+
+    from exo_pantoe_sim.body import reference
+
+    shipped = resources.files("exo_pantoe_sim.body").joinpath("data")
+    data = tmp_path / "data"
+    data.mkdir()
+    for name in ("reference_gait_1p1mps.csv", RIGID_PLATE_GAIT, "reference_gait_0p9mps.csv"):
+        (data / name).write_text(shipped.joinpath(name).read_text())
+    (data / "reference_gait_1p1mps_s0p25.csv").write_text(
+        shipped.joinpath("reference_gait_0p9mps.csv").read_text()
+    )
+    monkeypatch.setattr(reference.resources, "files", lambda package: tmp_path)
+    weak = reference.load(0.9).to_csv()
+    for case in (None, "passive_toe", "active_toe"):
+        assert reference.load(1.1, foot_case=case, strength=0.25).to_csv() == weak
+        assert reference.load(1.1, foot_case=case, strength=0.26).to_csv() != weak
+        assert reference.load(1.1, foot_case=case).to_csv() != weak
+    rigid = (data / RIGID_PLATE_GAIT).read_text()
+    assert reference.load(1.1, foot_case="rigid_plate", strength=0.25).to_csv() == (
+        reference.ReferenceGait.from_csv(rigid).to_csv()
+    )
