@@ -16,7 +16,6 @@ import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -28,7 +27,7 @@ from exo_pantoe_control.gait_phase.detector import GaitPhaseDetector
 from exo_pantoe_control.gait_phase.node import GaitPhaseDetectorNode
 from exo_pantoe_control.gait_phase.params import DetectorParams
 from exo_pantoe_msgs.msg import FootSensors, GaitPhase, SeaState
-from tests.rosutil import wait_for
+from tests.rosutil import Spinner, wait_for
 
 from . import synthetic as syn
 from .bagmaker import stamp_of, via_stamp
@@ -54,19 +53,14 @@ class Rig:
         )
         self.foot = self.probe.create_publisher(FootSensors, topics.FOOT_SENSORS, STATE_QOS)
         self.ankle = self.probe.create_publisher(SeaState, topics.SEA_STATE["ankle"], STATE_QOS)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.executor.add_node(self.probe)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spinner = Spinner(self.context, self.node, self.probe)
 
     def _on_phase(self, msg: GaitPhase) -> None:
         with self.lock:
             self.phases.append(msg)
 
     def close(self) -> None:
-        self.executor.shutdown(timeout_sec=2.0)
-        self.thread.join(timeout=2.0)
+        self.spinner.stop()
         self.node.destroy_node()
         self.probe.destroy_node()
         rclpy.shutdown(context=self.context)

@@ -14,7 +14,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -27,7 +26,7 @@ from exo_pantoe_control.common.qos import COMMAND_QOS, LATCHED_QOS, STATE_QOS
 from exo_pantoe_control.hardware.node import HardwareNode
 from exo_pantoe_control.safety import SafetyLayer, SafetyOutcome, Status
 from exo_pantoe_msgs.msg import MotorCommand, SeaState
-from tests.rosutil import wait_for
+from tests.rosutil import Spinner, wait_for
 
 from .hal_fakes import ScriptedBackend
 
@@ -124,18 +123,7 @@ class Harness:
         self.probe = Probe(self.context)
         # One thread, as in production (common.node_main): transitions requested through the
         # lifecycle service then run on the thread that spins.
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.hal)
-        self.executor.add_node(self.probe)
-        self._stop = threading.Event()
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _spin(self) -> None:
-        # Short slices until asked to stop (as node_main does): shutting an executor down while
-        # another thread blocks in it races inside rclpy.
-        while not self._stop.is_set():
-            self.executor.spin_once(timeout_sec=0.05)
+        self.spinner = Spinner(self.context, self.hal, self.probe)
 
     @property
     def backend(self) -> ScriptedBackend:
@@ -154,10 +142,7 @@ class Harness:
         assert self.hal.trigger_activate() == OK
 
     def close(self) -> None:
-        # Destroying entities while another thread spins races in rclpy: stop spinning first.
-        self._stop.set()
-        self.thread.join(timeout=2.0)
-        self.executor.shutdown(timeout_sec=2.0)
+        self.spinner.stop()
         self.hal.finalize()
         self.hal.destroy_node()
         self.probe.destroy_node()
@@ -267,17 +252,20 @@ def test_realtime_watchdog_trips_at_the_first_tick_past_the_timeout(
     VM stalls threads for up to ~80 ms (bench/ceiling.py), and once a 0.1 s timeout tripped at
     tick 216 on answers delayed that long (the probe then caught up to tick 200).
 
-    Which step tripped is read from the safety stage itself (every ankle apply is recorded with
-    its HAL time and outcome), not from the samples the probe received: under load the probe's
-    KEEP_LAST subscription drops samples, and the sample before the first faulted one it got
-    was once 13 ticks before the step that tripped."""
-    applied: list[tuple[float, int]] = []  # (HAL time, status bits) of each ankle apply
+    What each step judged is read from the safety stage itself: every ankle apply is recorded
+    with its HAL time, its outcome and the newest answered sample's time after it. Not from the
+    probe's samples: under load its KEEP_LAST subscription drops some (once the sample before
+    the first faulted one it got was 13 ticks before the tripping step). Not from the newest
+    answer at the end either: answers arrive up to ~0.4 s late here and the stage still takes
+    a valid one after the trip, so a late answer can move `newest` past the trip's."""
+    applied: list[tuple[float, int, float]] = []  # (HAL time, status bits, newest answer time)
     original = SafetyLayer.apply
 
     def recording(self: SafetyLayer, joint: str, *args: Any, **kwargs: Any) -> SafetyOutcome:
         outcome = original(self, joint, *args, **kwargs)
         if joint == "ankle" and self.enabled:
-            applied.append((args[2] if len(args) > 2 else kwargs["t"], int(outcome.status)))
+            t = args[2] if len(args) > 2 else kwargs["t"]
+            applied.append((t, int(outcome.status), self.newest_answer_time(joint)))
         return outcome
 
     monkeypatch.setattr(SafetyLayer, "apply", recording)
@@ -287,22 +275,25 @@ def test_realtime_watchdog_trips_at_the_first_tick_past_the_timeout(
     h.configure_and_activate()
 
     def tripped() -> int | None:
-        faulted = (i for i, (_, bits) in enumerate(list(applied)) if bits & Status.FAULT_WATCHDOG)
+        faulted = (i for i, row in enumerate(list(applied)) if row[1] & Status.FAULT_WATCHDOG)
         return next(faulted, None)
 
     assert wait_for(lambda: tripped() is not None, timeout=8.0)
     assert h.hal.trigger_deactivate() == OK
     core = h.hal._core
     assert core is not None
-    newest = round(core.safety.newest_answer_time("ankle") / core.dt)  # tick last answered
-    assert 0 < newest <= stop_after  # answered until the answers stopped
     first = tripped()
     assert first is not None and first > 0
-    judged = round(applied[first][0] / core.dt)  # the tick of the step that tripped
-    before = round(applied[first - 1][0] / core.dt)  # the step before it
+
+    def ticks(i: int) -> tuple[int, int]:  # (tick of step i, tick its newest answer answered)
+        t, _, newest = applied[i]
+        return round(t / core.dt), round(newest / core.dt)
+
+    (judged, newest), (before, newest_before) = ticks(first), ticks(first - 1)
+    assert 0 < newest <= stop_after  # answered until the answers stopped
     limit = round(timeout / core.dt)
     assert judged - newest > limit  # stale when it tripped ...
-    assert before - newest <= limit  # ... and still fresh one step earlier
+    assert before - newest_before <= limit  # ... and still fresh one step earlier
     assert judged - newest == limit + 1 or judged - before > 1  # one tick late, or slots skipped
 
 

@@ -10,7 +10,6 @@ from typing import Any
 import pytest
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -20,7 +19,7 @@ from exo_pantoe_control.common.qos import COMMAND_QOS, STATE_QOS
 from exo_pantoe_control.gait_phase.events import Phase
 from exo_pantoe_control.impedance.node import ImpedanceControllerNode
 from exo_pantoe_msgs.msg import ControllerState, GaitPhase, MotorCommand, SeaState
-from tests.rosutil import wait_for
+from tests.rosutil import Spinner, wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -77,11 +76,7 @@ class Harness:
             "ankle", context=self.context, parameter_overrides=params
         )
         self.probe = Probe(self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.executor.add_node(self.probe)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spinner = Spinner(self.context, self.node, self.probe)
 
     def matched(self) -> bool:
         return (
@@ -92,8 +87,7 @@ class Harness:
         )
 
     def close(self) -> None:
-        self.executor.shutdown(timeout_sec=2.0)
-        self.thread.join(timeout=2.0)
+        self.spinner.stop()
         self.node.destroy_node()
         self.probe.destroy_node()
         rclpy.shutdown(context=self.context)
