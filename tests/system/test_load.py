@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -169,9 +168,9 @@ class _TickWatch:
     def __init__(self, domain: int) -> None:
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.executors import SingleThreadedExecutor
 
         from exo_pantoe_control.orchestration.hal_status import HalStatus, parse_hal_diagnostics
+        from tests.rosutil import Spinner
 
         self.status = HalStatus()
         self._ctx = rclpy.Context()
@@ -180,15 +179,7 @@ class _TickWatch:
         self._node.create_subscription(
             DiagnosticArray, "/diagnostics", lambda m: parse_hal_diagnostics(m, self.status), 10
         )
-        self._executor = SingleThreadedExecutor(context=self._ctx)
-        self._executor.add_node(self._node)
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self) -> None:
-        while not self._stop.is_set():
-            self._executor.spin_once(timeout_sec=0.05)
+        self._spinner = Spinner(self._ctx, self._node)
 
     def wait_for(self, tick: int, timeout: float, alive: Callable[[], bool]) -> bool:
         """True once the HAL said a tick >= `tick`; False after `timeout` or once not alive()."""
@@ -202,8 +193,6 @@ class _TickWatch:
     def close(self) -> None:
         import rclpy
 
-        self._stop.set()
-        self._thread.join(timeout=5)
-        self._executor.shutdown(timeout_sec=1.0)
+        self._spinner.stop()
         self._node.destroy_node()
         rclpy.shutdown(context=self._ctx)
