@@ -154,9 +154,6 @@ class FootSensorModel:
         self._fsr_sd = params.fsr_noise_n * params.noise_scale
         self._cell_sd = params.load_cell_noise_n * params.noise_scale
 
-    def _fsr_reading(self, load: float, offset: float) -> float:
-        return min(load + offset + self._rng.gauss(0.0, self._fsr_sd), self.params.fsr_saturation_n)
-
     def measure(self, state: WearerState) -> FootReading:
         """Raw readings for the wearer's true loads now (one noise draw per sensor per call)."""
         return self.measure_loads(state.heel_load, state.forefoot_load, state.toe_load)
@@ -167,7 +164,7 @@ class FootSensorModel:
         nan = math.nan
         h = f = t = nan
         total = nan
-        if self._fsr:  # _fsr_reading inline (per tick): the same draws in the same order
+        if self._fsr:  # each FSR: load + offset + noise, saturated (draws: heel, forefoot, toe)
             gauss, sd, sat = self._rng.gauss, self._fsr_sd, p.fsr_saturation_n
             h = min(heel + p.heel_offset_n + gauss(0.0, sd), sat)
             f = min(forefoot + p.forefoot_offset_n + gauss(0.0, sd), sat)

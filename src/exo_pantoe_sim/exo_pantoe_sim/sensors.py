@@ -59,11 +59,7 @@ class JointSensors:
         self._sd_x = params.deflection_noise * params.noise_scale
         self._sd_i = params.current_noise * params.noise_scale
         self._last_counts: int | None = None
-        self._offsets = (
-            params.encoder_offset_counts,
-            params.deflection_offset,
-            params.current_offset,
-        )
+        self._offsets = (params.deflection_offset, params.current_offset)
 
     def counts(self, plant: SeaPlant) -> int:
         """Raw encoder counts for the plant's true motor angle."""
@@ -71,9 +67,9 @@ class JointSensors:
 
     def sample(self, plant: SeaPlant, dt: float | None) -> RawJointReading:
         """Readings now; `dt` is the interval since the previous sample (None: first one)."""
-        counts_offset, x_offset, i_offset = self._offsets
+        x_offset, i_offset = self._offsets
         gauss = self._rng.gauss
-        counts = math.floor(plant.motor_angle * self._cpr_per_rad) + counts_offset  # as counts()
+        counts = self.counts(plant)
         last = self._last_counts
         velocity = 0.0 if dt is None or last is None else (counts - last) * self._rad_per_count / dt
         self._last_counts = counts
