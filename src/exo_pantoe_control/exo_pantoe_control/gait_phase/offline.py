@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from ..common import topics
 from .detector import DetectedEvent, DetectorInput
 from .errors import OfflineInputError
 from .events import Event
@@ -28,8 +29,6 @@ CSV_COLUMNS = {
     "toe_angle_rad": "toe_angle",
 }
 OPTIONAL_COLUMNS = ("tick",)
-FOOT_TOPIC = "/exo/foot_sensors"
-SEA_TOPICS = {"ankle": "/exo/ankle/sea_state", "toe": "/exo/toe/sea_state"}
 
 
 def read_csv(path: Path) -> tuple[list[DetectorInput], list[str]]:
@@ -123,7 +122,8 @@ def read_bag(path: Path, use_toe: bool = False) -> Iterator[DetectorInput]:
     pairer = TickPairer(streams)
     try:
         with AnyReader([path]) as reader:
-            wanted = {FOOT_TOPIC: "foot", **{SEA_TOPICS[j]: j for j in streams if j != "foot"}}
+            joints = {topics.SEA_STATE[j]: j for j in streams if j != "foot"}
+            wanted = {topics.FOOT_SENSORS: "foot", **joints}
             conns = [c for c in reader.connections if c.topic in wanted]
             present = {c.topic for c in conns}
             missing = [t for t in wanted if t not in present]
@@ -145,9 +145,6 @@ def read_bag(path: Path, use_toe: bool = False) -> Iterator[DetectorInput]:
         raise OfflineInputError(_unreadable(path, exc)) from exc
 
 
-TRUTH_TOPIC = "/exo/sim/ground_truth"
-
-
 def read_truth_events(path: Path) -> list[tuple[Event, float]]:
     """The simulator's true events in a bag, (event, time [s]) in order: each at its
     `event_time` (a late-confirmed mid-stance keeps its own, earlier time); a bag recorded
@@ -160,10 +157,10 @@ def read_truth_events(path: Path) -> list[tuple[Event, float]]:
     out: list[tuple[Event, float]] = []
     try:
         with AnyReader([path]) as reader:
-            conns = [c for c in reader.connections if c.topic == TRUTH_TOPIC]
+            conns = [c for c in reader.connections if c.topic == topics.GROUND_TRUTH]
             if not conns:
                 raise OfflineInputError(
-                    f"{path}: topic {TRUTH_TOPIC} is not in the bag (only a simulated run "
+                    f"{path}: topic {topics.GROUND_TRUTH} is not in the bag (only a simulated run "
                     "records the true events)"
                 )
             for conn, _t, raw in reader.messages(connections=conns):
