@@ -401,6 +401,8 @@ ANKLE = JointDescription(
         "screw_efficiency_backward": "assumed: 80 % (back-drivable; paper says self-locking)",
         "spring_stiffness": "paper: Spring 1 about 300 N/cm",
         "range": "paper Table I: -16 .. +27 deg",
+        "velocity_limit": "assumed: 8 rad/s, 1.5-2x normal walking's peak ankle speed (3.8 rad/s"
+        " Winter natural cadence, 5.2 rad/s Bovi 2011 S1: exo_pantoe_sim/data curves)",
         "counts_per_rev": "assumed: 512-line encoder, quadrature",
         "deflection limits": "assumed: +-20 mm (+-600 N)",
         "nut travel": "assumed: +-40 mm",
