@@ -16,7 +16,7 @@ all: test
 setup:
 	@bash tools/bootstrap.sh
 
-$(BUILD_STAMP): $(SOURCES) requirements.txt constraints.txt tools/bootstrap.sh tools/fix_cmake_exports.py
+$(BUILD_STAMP): $(SOURCES) requirements.txt constraints.txt tools/bootstrap.sh tools/fix_cmake_exports.py tools/warm_kernels.py
 	@bash tools/bootstrap.sh
 	$(ENV)
 	if [ -d build/exo_pantoe_msgs ]; then
@@ -34,6 +34,8 @@ $(BUILD_STAMP): $(SOURCES) requirements.txt constraints.txt tools/bootstrap.sh t
 	    | { grep --line-buffered -E '^(Starting|Finished|Failed|Aborted) ' || true; } \
 	    | sed -u 's/^/build:   /'; } \
 	  || { cat log/colcon-build.txt; exit 1; }
+	# numba's compile cache of the SEA step (cold: about 4 s), so no node or test pays it
+	python tools/warm_kernels.py | sed 's/^/build:   /'
 	touch $(BUILD_STAMP)
 
 # -s: a build with nothing to do says nothing ("make[1]: ... is up to date" otherwise)

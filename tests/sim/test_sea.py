@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exo_pantoe_control.device import DEVICE, JointDescription
+from exo_pantoe_sim import sea_kernel
 from exo_pantoe_sim.sea import JointLoad, PlantOptions, SeaPlant
 from exo_pantoe_sim.sea_errors import PlantError
 
@@ -182,3 +183,35 @@ def test_locked_plate_never_moves() -> None:
 def test_bad_inertia_is_refused() -> None:
     with pytest.raises(PlantError, match=r"ankle\.limb_inertia must be > 0"):
         SeaPlant(DEVICE.ankle, PlantOptions(limb_inertia=0.0))
+
+
+@pytest.mark.parametrize("name", ["ankle", "toe"])
+def test_compiled_linkage_geometry_is_the_description_s_to_the_bit(name: str) -> None:
+    """The compiled step's end-state partials (what the sensors and the device torque read)
+    are the linkage's own `partials`, bit for bit, over the range of motion and nut travel
+    (including slack and end-stop positions)."""
+    joint = DEVICE.joint(name)
+    plant = SeaPlant(joint, PlantOptions(limb_inertia=1e-3))
+    ratio = joint.lead / (2.0 * math.pi)
+    checked = 0
+    for a in range(-6, 7):
+        theta = joint.angle_min + (joint.angle_max - joint.angle_min) * (a + 6) / 12.0
+        for b in range(-5, 6):
+            nut = joint.nut_min + (joint.nut_max - joint.nut_min) * (b + 5) / 10.0 + 1e-3 * b
+            qm = nut / ratio
+            want = joint.linkage.partials(theta, ratio * qm)
+            got = sea_kernel.partials(plant._params, theta, qm)
+            assert got == want, (theta, qm)
+            checked += 1
+    assert checked == 13 * 11
+
+
+def test_kernel_parameters_are_named_and_complete() -> None:
+    """pack() refuses a missing or unknown parameter (the array is positional)."""
+    values = dict.fromkeys(sea_kernel.NAMES, 1.0)
+    assert len(sea_kernel.pack(**values)) == len(sea_kernel.NAMES)
+    del values["k"]
+    with pytest.raises(ValueError, match=r"missing \['k'\]"):
+        sea_kernel.pack(**values)
+    with pytest.raises(ValueError, match=r"unknown \['q'\]"):
+        sea_kernel.pack(**dict.fromkeys(sea_kernel.NAMES, 1.0), q=2.0)

@@ -1,0 +1,472 @@
+"""The SEA's integration over one write, compiled (numba): the substep loop of `SeaPlant`.
+
+This is the plant's one implementation of its physics (model and integrator: sea.py's module
+docstring); `SeaPlant` validates its inputs, keeps its state as Python floats and calls
+`advance` once per write. Compiled because the loop is the dynamic wearer's largest Python cost
+(issue 14, "Determinism and speed"; docs/dependencies.md).
+
+Floating point: numba without fastmath keeps IEEE semantics (no reassociation, no contraction
+into fused multiply-adds), and math.cos / sin / exp are the C library's, as CPython's are, so a
+write gives the same result on every run of the same machine and wheel. `x * x` is written where
+CPython code would say `x ** 2` (which calls pow()).
+
+Parameters come in one float64 array in the order of `NAMES` (flags as 0.0 / 1.0); `pack`
+builds it. The compile cache (`cache=True`) is keyed on this file: every constant the kernel
+reads is defined here, so an edit anywhere else cannot leave a stale compiled copy.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+from numba import njit
+
+# Stop damping ramps in over this penetration (a continuous force: see the joint and end stops)
+END_STOP_DAMPING_DEPTH = 2.0e-4  # ball-screw end stops [m]
+STOP_DAMPING_DEPTH = math.radians(0.5)  # joint range-of-motion stops [rad]
+
+NAMES = (
+    "k",  # spring stiffness [N/m]
+    "tension_only",  # 1: the spring only pulls (the toe's Spring 2)
+    "ratio",  # lead / 2 pi [m/rad]
+    "kt",  # torque constant [N m/A]
+    "R",  # winding resistance [ohm]
+    "Lw",  # winding inductance [H]
+    "J",  # rotor inertia [kg m^2]
+    "fc",  # rotor Coulomb friction [N m]
+    "b",  # rotor viscous friction [N m s/rad]
+    "fwd_loss",  # 1 / forward screw efficiency - 1
+    "back_loss",  # 1 - backward screw efficiency
+    "vmax",  # driver's maximum winding voltage [V]
+    "I",  # joint inertia [kg m^2] (1, unused, with an external joint)
+    "locked",  # 1: rigid plate, the joint does not move
+    "external",  # 1: MuJoCo integrates the joint
+    "stop_lo",  # joint range-of-motion stops [rad]
+    "stop_hi",
+    "ks",  # stop stiffness [N m/rad]
+    "bs",  # stop damping [N m s/rad]
+    "g0",  # linkage: ankle La, theta_3, slider_home, rest, 0; toe r, beta0, D, rest, y_N
+    "g1",
+    "g2",
+    "x_rest",
+    "g4",
+    "ankle",  # 1: the ankle's guide bar, 0: the toe lever
+    "nut_lo",  # nut travel [m]
+    "nut_hi",
+    "k_nut_end",  # ball-screw end bumper stiffness at the nut [N/m]
+    "k_end",  # the same as a rotor-side spring [N m/rad]
+    "c_end",  # its damping [N m s/rad]
+    "vbus",  # bus voltage [V]
+    "vdiode",  # bus + two diode drops [V]
+    "ron2",  # 2 x on-resistance [ohm]
+    "ksw",  # f_pwm t_sw V_bus [W/A]
+    "pq",  # quiescent power [W]
+    "vd2",  # two diode drops [V]
+    "ambient",  # ambient temperature [K]
+    "rth",  # winding thermal resistance [K/W]
+)
+(
+    K,
+    TENSION_ONLY,
+    RATIO,
+    KT,
+    R_W,
+    L_W,
+    J_R,
+    FC,
+    B_V,
+    FWD_LOSS,
+    BACK_LOSS,
+    VMAX,
+    I_J,
+    LOCKED,
+    EXTERNAL,
+    STOP_LO,
+    STOP_HI,
+    KS,
+    BS,
+    G0,
+    G1,
+    G2,
+    X_REST,
+    G4,
+    ANKLE,
+    NUT_LO,
+    NUT_HI,
+    K_NUT_END,
+    K_END,
+    C_END,
+    VBUS,
+    VDIODE,
+    RON2,
+    KSW,
+    PQ,
+    VD2,
+    AMBIENT,
+    RTH,
+) = range(len(NAMES))
+
+Params = npt.NDArray[np.float64]
+
+
+def pack(**values: float) -> Params:
+    """The kernel's parameter array from every name in NAMES (flags as bools or 0/1)."""
+    missing = [n for n in NAMES if n not in values]
+    extra = sorted(set(values) - set(NAMES))
+    if missing or extra:
+        raise ValueError(f"sea_kernel.pack: missing {missing}, unknown {extra}")
+    return np.array([float(values[n]) for n in NAMES], dtype=np.float64)
+
+
+@njit(cache=True)
+def partials(p: Params, qj: float, qm: float) -> tuple[float, float, float]:
+    """(x, dx/dtheta, dx/dnut) at joint angle qj and motor angle qm: the same operations, in
+    the same order, as the linkage's `partials(qj, ratio * qm)` (tests/sim/test_sea.py checks
+    the two agree to the bit)."""
+    g0 = p[G0]
+    nut = p[RATIO] * qm
+    if p[ANKLE] != 0.0:
+        L = p[G2] + nut
+        phi = qj + p[G1]
+        c = math.cos(phi)
+        Lc = math.sqrt(g0 * g0 + L * L - 2.0 * g0 * L * c)
+        return Lc - p[X_REST], g0 * L * math.sin(phi) / Lc, (L - g0 * c) / Lc
+    beta = p[G1] + qj
+    cb = math.cos(beta)
+    sb = math.sin(beta)
+    a = p[G2] + nut
+    dx = g0 * cb + a
+    dy = g0 * sb - p[G4]
+    ell = math.sqrt(dx * dx + dy * dy)
+    return ell - p[X_REST], g0 * (-a * sb - p[G4] * cb) / ell, dx / ell
+
+
+@njit(cache=True)
+def end_energy(p: Params, nut: float) -> float:
+    """Energy in the ball-screw end stops at this nut position [J]."""
+    if nut < p[NUT_LO]:
+        d = p[NUT_LO] - nut
+        return 0.5 * p[K_NUT_END] * (d * d)
+    if nut > p[NUT_HI]:
+        d = nut - p[NUT_HI]
+        return 0.5 * p[K_NUT_END] * (d * d)
+    return 0.0
+
+
+@njit(cache=True)
+def elastic_energy(p: Params, x: float, nut: float) -> float:
+    """Spring (tension only: none when slack) plus end stops [J] at deflection x, nut."""
+    e = 0.0 if (p[TENSION_ONLY] != 0.0 and x < 0.0) else 0.5 * p[K] * x * x
+    return e + end_energy(p, nut)
+
+
+# positional: a compiled function takes no keyword-only parameters
+@njit(cache=True)
+def advance(  # noqa: PLR0917
+    p: Params,
+    i_set: float,
+    enabled: bool,
+    dt: float,
+    n: int,
+    iters: int,
+    Kl: float,
+    Bl: float,
+    th_ref: float,
+    w_ref: float,
+    tau_ff: float,
+    qm: float,
+    wm: float,
+    qj: float,
+    wj: float,
+    i0: float,
+    dwm: float,
+    dwj: float,
+    qj_end: float,
+    wj_end: float,
+    temperature: float,
+    decay: float,
+) -> tuple[float, ...]:
+    """Integrate one write of dt in n substeps (`iters` force evaluations each).
+
+    Inputs: the current set-point i_set (enabled False: open circuit), the joint load
+    (Kl, Bl, th_ref, w_ref, tau_ff: sea.JointLoad), the state (rotor qm, wm; joint qj, wj;
+    current i0; the last substep's velocity changes dwm, dwj, the next first guess), with an
+    external joint its end angle and velocity (qj_end, wj_end), the winding temperature and
+    exp(-dt / tau_thermal).
+    Returns (qm, wm, qj, wj, current, dwm, dwj; the linkage partials x, dx_dth, dx_dnut and the
+    elastic energy at the end; battery, driver loss, copper, friction, screw, joint work,
+    d_spring, d_rotor, d_inductance [J]; mean winding voltage, battery current, winding
+    current, load torque, device torque; winding temperature)."""
+    k = p[K]
+    tension_only = p[TENSION_ONLY] != 0.0
+    ratio = p[RATIO]
+    kt = p[KT]
+    R = p[R_W]
+    Lw = p[L_W]
+    J = p[J_R]
+    fc = p[FC]
+    b = p[B_V]
+    fwd_loss = p[FWD_LOSS]
+    back_loss = p[BACK_LOSS]
+    vmax = p[VMAX]
+    I = p[I_J]
+    locked = p[LOCKED] != 0.0
+    external = p[EXTERNAL] != 0.0
+    stop_lo = p[STOP_LO]
+    stop_hi = p[STOP_HI]
+    ks = p[KS]
+    bs = p[BS]
+    g0 = p[G0]
+    g1 = p[G1]
+    g2 = p[G2]
+    x_rest = p[X_REST]
+    g4 = p[G4]
+    ankle = p[ANKLE] != 0.0
+    nut_lo = p[NUT_LO]
+    nut_hi = p[NUT_HI]
+    k_end = p[K_END]
+    c_end = p[C_END]
+    vdiode = p[VDIODE]
+    ron2 = p[RON2]
+    ksw = p[KSW]
+    pq = p[PQ]
+    vd2 = p[VD2]
+
+    h = dt / n
+    hh = 0.5 * h
+    th_ref += hh * w_ref  # the reference moves on at its velocity over the write
+    F = q_m = tau_dev = f_applied = cap = cap_screw = tau_static = damp = 0.0
+    bm = b
+    wm1 = wm
+    wj1 = wj
+    dth_ref = h * w_ref
+    v_ext = 0.0
+    if external:  # the joint on a straight line to its given end angle
+        v_ext = (qj_end - qj) / dt
+        wj = wj1 = v_ext
+        dwj = 0.0
+    i_prev = i0
+    x_s, _, _ = partials(p, qj, qm)
+    e_spring0 = elastic_energy(p, x_s, ratio * qm)
+    ke0 = 0.5 * J * wm * wm
+
+    g00 = g0 * g0
+    g0x2 = 2.0 * g0
+    # the spring's exact deflection at the start (linkage geometry, value only)
+    nut = ratio * qm
+    if ankle:
+        L = g2 + nut
+        x0 = math.sqrt(g00 + L * L - g0x2 * L * math.cos(qj + g1)) - x_rest
+    else:
+        beta = g1 + qj
+        x0 = math.hypot(g0 * math.cos(beta) + g2 + nut, g0 * math.sin(beta) - g4) - x_rest
+    last_it = iters - 1
+    copper = em = fric = screw = work = vsum = isum = losses = tload = tdev = 0.0
+    for _ in range(n):
+        # current this substep: ideal loop inside the voltage limit
+        emf = kt * wm
+        if enabled:
+            lo = (-vmax - emf) / R
+            hi = (vmax - emf) / R
+            i = lo if i_set < lo else (hi if i_set > hi else i_set)
+        elif emf > vdiode:
+            i = -(emf - vdiode) / R
+        elif emf < -vdiode:
+            i = -(emf + vdiode) / R
+        else:
+            i = 0.0
+        # Implicit midpoint: forces at the midpoint of the substep, found by fixed-point
+        # iteration from the explicit (Verlet) guess; the last pass books the work.
+        wm1 = wm + dwm  # guess: the velocity change of the previous substep
+        wj1 = wj + dwj
+        for it in range(iters):
+            pm = wm1
+            pj = wj1
+            dqm = hh * (wm + wm1)  # displacement over the substep (current guess)
+            dqj = hh * (wj + wj1)
+            qm_h = qm + 0.5 * dqm
+            qj_h = qj + 0.5 * dqj
+            nut = ratio * qm_h
+            if ankle:
+                L = g2 + nut
+                phi = qj_h + g1
+                c = math.cos(phi)
+                Lc = math.sqrt(g00 + L * L - g0x2 * L * c)
+                dx_dth = g0 * L * math.sin(phi) / Lc
+                dx_dm = (L - g0 * c) / Lc * ratio
+            else:
+                beta = g1 + qj_h
+                cb = math.cos(beta)
+                sb = math.sin(beta)
+                a = g2 + nut
+                ddx = g0 * cb + a
+                ddy = g0 * sb - g4
+                ell = math.sqrt(ddx * ddx + ddy * ddy)
+                dx_dth = g0 * (-a * sb - g4 * cb) / ell
+                dx_dm = ddx / ell * ratio
+            # Discrete gradient (Gonzalez): with x0, x1 the exact deflections at the ends
+            # of the substep, F = (P(x1) - P(x0)) / (x1 - x0) and the gradient corrected
+            # so that grad . dq = x1 - x0; then the spring's work on rotor and joint is
+            # exactly its loss of energy, across the slack/taut kink too.
+            q1j = qj + dqj
+            if ankle:
+                L1 = g2 + ratio * (qm + dqm)
+                x1 = math.sqrt(g00 + L1 * L1 - g0x2 * L1 * math.cos(q1j + g1)) - x_rest
+            else:
+                b1 = g1 + q1j
+                e1 = g0 * math.cos(b1) + g2 + ratio * (qm + dqm)
+                f1 = g0 * math.sin(b1) - g4
+                x1 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
+            dx = x1 - x0
+            nq = dqm * dqm + dqj * dqj
+            if nq > 1e-30:
+                corr = (dx - dx_dth * dqj - dx_dm * dqm) / nq
+                dx_dth += corr * dqj
+                dx_dm += corr * dqm
+            if not tension_only or (x0 >= 0.0 and x1 >= 0.0):
+                F = 0.5 * k * (x0 + x1)
+            elif x0 <= 0.0 and x1 <= 0.0:
+                F = 0.0
+            else:
+                xp = x0 if x0 > x1 else x1
+                F = 0.5 * k * xp * xp / abs(dx)
+            q_m = -F * dx_dm  # spring torque on the rotor through an ideal screw
+            tau_dev = -F * dx_dth  # device torque on the joint
+            # ball-screw end stops (elastic on the rotor side, damped): rarely engaged.
+            # Discrete gradient between the exact nut positions at the substep's ends.
+            bm = b
+            q_end = 0.0
+            n0 = ratio * qm
+            n1 = 2.0 * nut - n0
+            if n0 < nut_lo or n1 < nut_lo or n0 > nut_hi or n1 > nut_hi:
+                # damping grows with penetration (continuous, so the fixed point does
+                # not flip between "in" and "out" of the stop)
+                pen = nut_lo - nut if nut < nut_lo else (nut - nut_hi if nut > nut_hi else 0.0)
+                bm = b + c_end * (
+                    pen / END_STOP_DAMPING_DEPTH if pen < END_STOP_DAMPING_DEPTH else 1.0
+                )
+                dn = n1 - n0
+                if abs(dn) > 1e-15:
+                    q_end = -(end_energy(p, n1) - end_energy(p, n0)) / dn * ratio
+                elif nut < nut_lo:
+                    q_end = k_end * (nut_lo - nut) / ratio
+                else:
+                    q_end = k_end * (nut_hi - nut) / ratio
+            # rotor: viscous friction at the mean velocity, implicit Coulomb (stiction)
+            A = J + hh * bm
+            B = J * wm + h * (kt * i + q_m + q_end - 0.5 * bm * wm)
+            sgn = 1.0 if B > 0.0 else -1.0
+            cap_screw = (back_loss if sgn * q_m > 0.0 else fwd_loss) * (q_m if q_m > 0.0 else -q_m)
+            cap = fc + cap_screw
+            hcap = h * cap
+            if -hcap <= B <= hcap:
+                wm1 = 0.0
+                f_applied = B / h
+            else:
+                wm1 = (B - h * cap * sgn) / A
+                f_applied = cap * sgn
+            # joint: load damping and stop damping at the mean velocity (implicit)
+            if external:
+                wj1 = v_ext
+                tau_static = 0.0
+                damp = 0.0
+            elif locked:
+                wj1 = 0.0
+                tau_static = 0.0
+                damp = 0.0
+            else:
+                tau_static = tau_ff + Kl * (th_ref - qj_h) + Bl * w_ref
+                damp = Bl
+                if qj_h < stop_lo:
+                    pen = stop_lo - qj_h
+                    tau_static += ks * pen
+                    damp += bs * (pen / STOP_DAMPING_DEPTH if pen < STOP_DAMPING_DEPTH else 1.0)
+                elif qj_h > stop_hi:
+                    pen = qj_h - stop_hi
+                    tau_static -= ks * pen
+                    damp += bs * (pen / STOP_DAMPING_DEPTH if pen < STOP_DAMPING_DEPTH else 1.0)
+                wj1 = (I * wj + h * (tau_dev + tau_static - 0.5 * damp * wj)) / (I + hh * damp)
+            # converged: the guess moved the midpoint by < 0.1 % of the velocity change
+            if (
+                0 < it < last_it
+                and abs(wm1 - pm) <= 1e-3 * abs(wm1 - wm) + 1e-9
+                and abs(wj1 - pj) <= 1e-3 * abs(wj1 - wj) + 1e-9
+            ):
+                break
+        th_ref += dth_ref
+        wm_avg = 0.5 * (wm + wm1)
+        wj_avg = 0.5 * (wj + wj1)
+        if cap > 0.0:
+            screw_part = f_applied * cap_screw / cap
+            screw += h * screw_part * wm_avg
+            fric += h * (f_applied - screw_part) * wm_avg
+        fric += h * bm * wm_avg * wm_avg
+        em += h * kt * i * wm_avg
+        work += h * tau_dev * wj_avg
+        tload += tau_static - damp * wj_avg
+        tdev += tau_dev
+        qm += h * wm_avg
+        qj += h * wj_avg
+        # exact deflection at the substep's end: the next discrete gradient starts here
+        if ankle:
+            L1 = g2 + ratio * qm
+            x0 = math.sqrt(g00 + L1 * L1 - g0x2 * L1 * math.cos(qj + g1)) - x_rest
+        else:
+            b1 = g1 + qj
+            e1 = g0 * math.cos(b1) + g2 + ratio * qm
+            f1 = g0 * math.sin(b1) - g4
+            x0 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
+        dwm = wm1 - wm
+        dwj = wj1 - wj
+        wm = wm1
+        wj = wj1
+        # electrical books of this substep
+        copper += h * R * i * i
+        vsum += h * (R * i + kt * wm_avg)
+        isum += h * i
+        ai = abs(i)
+        if enabled:
+            losses += h * (ron2 * i * i + ksw * ai + pq)
+        else:
+            losses += h * vd2 * ai
+        i_prev = i
+
+    if external:  # the joint's end state is the body model's, exactly
+        qj = qj_end
+        wj = wj_end
+    x_e, dxdth_e, dxdn_e = partials(p, qj, qm)
+    e_end = elastic_energy(p, x_e, ratio * qm)
+    d_ind = 0.5 * Lw * (i_prev * i_prev - i0 * i0)
+    battery = losses + copper + em + d_ind
+    # one-node winding temperature, exact for constant copper loss over dt
+    t_inf = p[AMBIENT] + p[RTH] * copper / dt
+    return (
+        qm,
+        wm,
+        qj,
+        wj,
+        i_prev,
+        dwm,
+        dwj,
+        x_e,
+        dxdth_e,
+        dxdn_e,
+        e_end,
+        battery,
+        losses,
+        copper,
+        fric,
+        screw,
+        work,
+        e_end - e_spring0,
+        0.5 * J * wm * wm - ke0,
+        d_ind,
+        (vsum + Lw * (i_prev - i0)) / dt,
+        battery / (p[VBUS] * dt),
+        isum / dt,
+        tload / n,
+        tdev / n,
+        t_inf + (temperature - t_inf) * decay,
+    )
