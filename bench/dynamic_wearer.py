@@ -9,8 +9,9 @@ Figures, each beside a baseline measured in this run:
 * a bare mj_step of the same body model from the same start, and the ratio;
 * where the dynamic tick's time goes: the best chunk again with a timer around each part
   (SEA plants, mj_step, energy book, the rest of the body's tick, events, ground truth,
-  sensors + feedback, the write's own glue), each part's own time with its timed sub-parts
-  taken out, and the timers' own cost measured and printed beside them;
+  sensors + feedback, the write's own glue; the SEA's and the book's compiled kernels apart
+  from the Python around them), each part's own time with its timed sub-parts taken out, and
+  the timers' own cost measured and printed beside them;
 * fast mode's real-time factor with each wearer (passive_toe, 2 strides).
 Run `python bench/dynamic_wearer.py`.
 """
@@ -31,7 +32,9 @@ for p in (ROOT, ROOT / "src" / "exo_pantoe_control", ROOT / "src" / "exo_pantoe_
         sys.path.insert(0, str(p))
 
 from exo_pantoe_control.hardware.backend import JointCommand  # noqa: E402
+from exo_pantoe_sim import sea_kernel  # noqa: E402
 from exo_pantoe_sim.backend import SimBackend  # noqa: E402
+from exo_pantoe_sim.body import energy_kernel  # noqa: E402
 
 TICKS = 500
 REPEATS = 40
@@ -130,12 +133,16 @@ class _TimedMujoco:
 _NESTED = {
     "write": ("tick", "events", "sample"),
     "tick": ("sea", "book", "mj_step"),
+    "sea": ("sea_kernel",),
+    "book": ("book_kernel",),
     "sample": ("ground_truth",),
 }
 _PART_NAMES = {
-    "sea": "SEA plants (device torque in, rotor and electrics out; both joints)",
+    "sea_kernel": "SEA kernel (sea_kernel.advance, compiled; both joints)",
+    "sea": "SEA plants, the Python around it (device torque, checks, books)",
     "mj_step": "MuJoCo mj_step",
-    "book": "energy book (before / after each mj_step)",
+    "book_kernel": "energy book kernel (energy_kernel.book, compiled)",
+    "book": "energy book, the Python around it (before / after each mj_step)",
     "tick": "body tick, the rest (controls, balance, run checks)",
     "events": "ground-truth events (contact thresholds)",
     "ground_truth": "ground truth (GroundTruth's 64 fields)",
@@ -162,11 +169,20 @@ def _split() -> tuple[dict[str, float], float, int]:
         timers.wrap(dyn, "ground_truth", "ground_truth")
         timers.wrap(b, "_sample", "sample")
         write = timers.timed(b.write, "write")
-        t0 = time.perf_counter()
-        for _ in range(TICKS):
-            write(COMMANDS, DT)
-            b.read()
-        total = time.perf_counter() - t0
+        # the kernels are called through their modules: timed there, put back after the chunk
+        kernels = ((sea_kernel, "advance", "sea_kernel"), (energy_kernel, "book", "book_kernel"))
+        saved = [getattr(module, name) for module, name, _ in kernels]
+        for module, name, part in kernels:
+            timers.wrap(module, name, part)
+        try:
+            t0 = time.perf_counter()
+            for _ in range(TICKS):
+                write(COMMANDS, DT)
+                b.read()
+            total = time.perf_counter() - t0
+        finally:
+            for (module, name, _), f in zip(kernels, saved, strict=True):
+                setattr(module, name, f)
         if total < best[0]:
             best = (total, dict(timers.spent), timers.calls)
     _, spent, calls = best

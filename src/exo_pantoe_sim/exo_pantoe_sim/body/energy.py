@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
+from exo_pantoe_sim.body import energy_kernel
 from exo_pantoe_sim.body.errors import BodyError
 from exo_pantoe_sim.body.mjcf import GUIDE_AXES
 
@@ -106,18 +107,23 @@ class EnergyBook:
         self._qvel, self._qderiv = d.qvel, d.qDeriv
         self._qfrc_act, self._qfrc_app = d.qfrc_actuator, d.qfrc_applied
         self._qfrc_con = d.qfrc_constraint
-        self._dev_list = self._dev.tolist()
+        self._dev = self._dev.astype(np.int64)
+        self._adof = self._adof.astype(np.int64)
+        self._ddiag = self._ddiag.astype(np.int64)
+        self._qfrc_passive, self._qfrc_spring = d.qfrc_passive, d.qfrc_spring
+        self._scale = 0.5 * self._h if self._booking_mid else self._h
         self._v0 = np.zeros(nv)
-        self._w = np.zeros(len(self.names))  # the last step's works
-        self._wpos = np.zeros(len(self.names))
-        self.work = np.zeros(len(self.names))  # through the last step
-        self.positive = np.zeros(len(self.names))  # sum of each step's positive part
+        # energy_kernel.book's rows: the last step's works and positive parts, their sums
+        self._acc = np.zeros((4, len(self.names)))
+        self._w = self._acc[energy_kernel.STEP]  # the last step's works
+        self._wpos = self._acc[energy_kernel.STEP_POSITIVE]
+        self.work = self._acc[energy_kernel.WORK]  # through the last step
+        self.positive = self._acc[energy_kernel.POSITIVE]  # sum of each step's positive part
         self.energy0: float | None = None  # E at the start of the first step
         self.shadow0 = 0.0
         self._mg = mj.mj_getTotalmass(m) * np.array(m.opt.gravity)
         self._subtree_vel = mj.mj_subtreeVel
-        # contact rows in blocks of k (one contact each): block sums by one matrix product
-        self._blocks: Array = np.zeros((0, 0))
+        self._no_rows = np.zeros(0)  # the efc arrays' stand-in when no row is read
         self.steps = 0
 
     @property
@@ -144,72 +150,48 @@ class EnergyBook:
         np.copyto(self._v0, self._qvel)
 
     def after_step(self) -> None:
-        """Book the step just taken (forces at its start, velocities across it).
-
-        Written for cost (bench/body.py): few numpy calls, no per-contact Python loop, the
-        energies read only when asked for (data holds them until the next step).
-        """
-        d, w = self._d, self._w
+        """Book the step just taken (forces at its start, velocities across it):
+        energy_kernel.book, the energies read only when asked for (data holds them until the
+        next step)."""
+        d = self._d
         if self.energy0 is None:
             self.energy0, self.shadow0 = self.energy, self.shadow
-        v0, v1 = self._v0, self._qvel
-        dv = v1 - v0
-        # h folded into the velocity: every product below is a work [J]
-        vm = (v0 + v1) * (0.5 * self._h) if self._booking_mid else v0 * self._h
-        i = self._i_lim
-        # the step's actuator force: start-of-step force + its implicit part D dv (D's diagonal
-        # less the joint damping's share)
-        if self._passive:
-            act = (self._qfrc_act + (self._qderiv[self._ddiag] + self._damp) * dv) * vm
-            w[i + 1] = (d.qfrc_passive - d.qfrc_spring - self._damp * dv) @ vm
+        nl = d.nl  # MuJoCo's row order: equality, friction (none: __init__), limits, contacts
+        nefc = d.nefc
+        split_rows = self._rows_per_contact if self._split else 0
+        if nl or split_rows:
+            if split_rows and (nefc - nl) % split_rows:
+                raise BodyError(
+                    f"energy book: {nefc - nl} contact rows, not a multiple of {split_rows}"
+                )
+            efc_force, efc_j = d.efc_force, d.efc_J  # in the arena: views valid for this step
         else:
-            # (qfrc_act + D dv) vm, in place on the gathered D (the same products and sums)
-            act = self._qderiv[self._ddiag]
-            act *= dv
-            act += self._qfrc_act
-            act *= vm
-        # the device's one or two DOFs as plain floats (cheaper than a numpy product and gather)
-        app = self._qfrc_app
-        for k, dof in enumerate(self._dev_list):
-            w[k] = app.item(dof) * vm.item(dof)
-        w[self._i_act : i] = act[self._adof]
-        # constraint work: qfrc_constraint = J' f, so (J' f) . v_mid = sum over rows f J v_mid;
-        # the rows themselves only for the joint limits (rare) and the normal/friction split
-        # ndarray.dot: the same DOUBLE_dot (BLAS ddot) as `@` on two vectors, without matmul's
-        # gufunc dispatch (half the cost on these 11-element vectors)
-        total = self._qfrc_con.dot(vm)
-        c0 = d.nl  # MuJoCo's row order: equality, friction (none: __init__), limits, contacts
-        if c0 or self._split:
-            nefc = d.nefc
-            f = d.efc_force
-            jv = d.efc_J.reshape(nefc, len(v0)) @ vm  # dense rows (nv < 60: jacobian "auto")
-            limits = f[:c0] @ jv[:c0] if c0 else 0.0
-            w[i] = limits
-            if self._split:
-                n = nefc - c0
-                if n > len(self._blocks):
-                    self._grow(n)
-                # normal work per contact: (sum of facet forces) x (mean facet velocity)
-                normal = f[c0:] @ (self._blocks[:n, :n] @ jv[c0:])
-                w[i + 2] = normal
-                w[i + 3] = total - limits - normal
-            else:
-                w[i + 2] = total - limits
-        else:
-            w[i] = 0.0
-            w[i + 2] = total
-        self.work += w
-        np.maximum(w, 0.0, out=self._wpos)
-        self.positive += self._wpos
+            efc_force = efc_j = self._no_rows
+        energy_kernel.book(
+            self._acc,
+            self._v0,
+            self._qvel,
+            self._scale,
+            self._booking_mid,
+            self._qderiv,
+            self._ddiag,
+            self._damp,
+            self._passive,
+            self._qfrc_act,
+            self._qfrc_passive,
+            self._qfrc_spring,
+            self._qfrc_app,
+            self._dev,
+            self._adof,
+            self._i_act,
+            self._qfrc_con,
+            efc_force,
+            efc_j,
+            nl,
+            nefc,
+            split_rows,
+        )
         self.steps += 1
-
-    def _grow(self, rows: int) -> None:
-        k = self._rows_per_contact
-        if rows % k:
-            raise BodyError(f"energy book: {rows} contact rows, not a multiple of {k}")
-        n = max(rows, 2 * len(self._blocks))
-        n -= n % k
-        self._blocks = np.asarray(np.kron(np.eye(n // k), np.full((k, k), 1.0 / k)), dtype=float)
 
     def _potential_rate(self) -> float:
         """dPE/dt at the last step's start [W]: gravity on the total momentum, and the springs."""
