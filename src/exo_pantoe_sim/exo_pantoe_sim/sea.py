@@ -81,6 +81,7 @@ class JointLoad(NamedTuple):
 
 
 FREE_LIMB = JointLoad()
+_NOT_EXTERNAL = (0.0, 0.0, 0.0)  # SeaPlant._advance's joint end and torque, unused
 
 
 @dataclass(frozen=True)
@@ -203,6 +204,7 @@ class SeaPlant:
         self._partials_qj: float | None = None
         self._partials_qm: float | None = None
         self._partials_val = (0.0, 0.0, 0.0)
+        self._partials_tau = 0.0
         # state
         self.motor_angle = 0.0  # [rad], true (no encoder offset)
         self.motor_velocity = 0.0  # [rad/s]
@@ -266,9 +268,12 @@ class SeaPlant:
         if self._partials_qj is qj and self._partials_qm is qm:
             return self._partials_val
         val = self.joint.linkage.partials(qj, self._ratio * qm)
+        x, dx_dth, _ = val
+        f = 0.0 if (self._tension_only and x < 0.0) else self._k * x
         self._partials_qj = qj
         self._partials_qm = qm
         self._partials_val = val
+        self._partials_tau = -f * dx_dth  # the device torque there
         return val
 
     def spring_deflection(self) -> float:
@@ -284,9 +289,8 @@ class SeaPlant:
 
     def device_torque(self) -> float:
         """Device torque on the joint now [N m]."""
-        x, dx_dth, _ = self._partials(self.joint_angle, self.motor_angle)
-        f = 0.0 if (self._tension_only and x < 0.0) else self._k * x
-        return -f * dx_dth
+        self._partials(self.joint_angle, self.motor_angle)
+        return self._partials_tau
 
     # ---- external joint (MuJoCo integrates it) -----------------------------------------------
     def step_external(
@@ -305,78 +309,29 @@ class SeaPlant:
             raise PlantError(f"{self.joint.name}: step_external needs external_joint=True")
         if not h > 0.0:
             raise PlantError(f"{self.joint.name}: step_external h must be > 0 s, got {h}")
-        q0 = self.joint_angle
-        w0 = self.joint_velocity
-        battery, losses, copper, fric, screw, work, d_spring, d_rotor, d_ind = self._advance(
-            current, h, FREE_LIMB, (joint_angle, joint_velocity)
-        )
-        booked = applied_torque * 0.5 * h * (w0 + joint_velocity)
-        transit = 0.5 * self.device_torque() * (joint_angle - q0)
-        d_transit = transit - self.work_in_transit
-        self.work_in_transit = transit
-        self.last_energy = EnergyTerms(
-            battery,
-            losses,
-            copper,
-            fric,
-            screw,
-            booked,
-            d_spring,
-            d_rotor,
-            d_ind,
-            work - booked - d_transit,
-            d_transit,
-        )
-        self.last_device_torque = applied_torque
+        self._advance(current, h, FREE_LIMB, (joint_angle, joint_velocity, applied_torque))
 
     # ---- the step -------------------------------------------------------------------------
     def step(self, current: float | None, dt: float, load: JointLoad = FREE_LIMB) -> None:
         """Hold the current set-point (None = open circuit) for dt seconds."""
         if self._external:
             raise PlantError(f"{self.joint.name}: an external-joint plant steps with step_external")
-        self.last_energy = EnergyTerms(*self._advance(current, dt, load))
+        self._advance(current, dt, load, _NOT_EXTERNAL)
 
     def _advance(
         self,
         current: float | None,
         dt: float,
         load: JointLoad,
-        joint_end: tuple[float, float] = (0.0, 0.0),
-    ) -> tuple[float, float, float, float, float, float, float, float, float]:
-        """Integrate over dt (sea_kernel.advance); with an external joint, to `joint_end`
-        (angle, velocity). Returns the write's EnergyTerms up to d_inductance."""
+        external: tuple[float, float, float],
+    ) -> None:
+        """Integrate over dt (sea_kernel.advance); with an external joint, to `external` =
+        (joint angle, joint velocity, applied torque). Sets the state and the write's outputs."""
         if dt != self._thermal_decay_dt:
             self._thermal_decay = math.exp(-dt / self._tau_th)
             self._thermal_decay_dt = dt
         dwm, dwj = self._dw
-        (
-            qm,
-            self.motor_velocity,
-            qj,
-            self.joint_velocity,
-            self.current,
-            dwm,
-            dwj,
-            x,
-            dx_dth,
-            dx_dnut,
-            _,
-            battery,
-            losses,
-            copper,
-            fric,
-            screw,
-            work,
-            d_spring,
-            d_rotor,
-            d_ind,
-            self.last_motor_voltage,
-            self.last_bus_current,
-            self.last_mean_current,
-            self.last_load_torque,
-            self.last_device_torque,
-            self.winding_temperature,
-        ) = sea_kernel.advance(
+        out = sea_kernel.advance(
             self._params,
             0.0 if current is None else current,
             current is not None,
@@ -391,10 +346,32 @@ class SeaPlant:
             self.current,
             dwm,
             dwj,
-            *joint_end,
+            *external,
             self.winding_temperature,
             self._thermal_decay,
+            self.work_in_transit,
         )
+        (
+            qm,
+            self.motor_velocity,
+            qj,
+            self.joint_velocity,
+            self.current,
+            dwm,
+            dwj,
+            x,
+            dx_dth,
+            dx_dnut,
+            self._partials_tau,
+            self.last_motor_voltage,
+            self.last_bus_current,
+            self.last_mean_current,
+            self.last_load_torque,
+            self.last_device_torque,
+            self.winding_temperature,
+            self.work_in_transit,
+        ) = out[:18]
+        self.last_energy = EnergyTerms._make(out[18:])
         self.motor_angle = qm
         self.joint_angle = qj
         self._dw = (dwm, dwj)
@@ -402,4 +379,3 @@ class SeaPlant:
         self._partials_qj = qj
         self._partials_qm = qm
         self._partials_val = (x, dx_dth, dx_dnut)
-        return battery, losses, copper, fric, screw, work, d_spring, d_rotor, d_ind

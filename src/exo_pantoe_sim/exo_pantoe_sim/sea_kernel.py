@@ -11,8 +11,9 @@ write gives the same result on every run of the same machine and wheel. `x * x` 
 CPython code would say `x ** 2` (which calls pow()).
 
 Parameters come in one float64 array in the order of `NAMES` (flags as 0.0 / 1.0); `pack`
-builds it. The compile cache (`cache=True`) is keyed on this file: every constant the kernel
-reads is defined here, so an edit anywhere else cannot leave a stale compiled copy.
+builds it. The compile cache (`cache=True`, in `__pycache__` beside this file; `make build`
+fills it) is keyed on this file: every constant the kernel reads is defined here, so an edit
+anywhere else cannot leave a stale compiled copy.
 """
 
 from __future__ import annotations
@@ -162,8 +163,15 @@ def elastic_energy(p: Params, x: float, nut: float) -> float:
     return e + end_energy(p, nut)
 
 
+# One explicit signature: compiled (or loaded from the cache) when this module is imported,
+# never in a write (a realtime node's first tick must not pay it), and an int where a float
+# is expected is converted instead of compiling a second version.
+_ADVANCE = "UniTuple(float64, 29)(float64[::1], float64, boolean, float64, int64, int64, {})"
+_ADVANCE = _ADVANCE.format(", ".join(["float64"] * 18))
+
+
 # positional: a compiled function takes no keyword-only parameters
-@njit(cache=True)
+@njit(_ADVANCE, cache=True)
 def advance(  # noqa: PLR0917
     p: Params,
     i_set: float,
@@ -185,20 +193,23 @@ def advance(  # noqa: PLR0917
     dwj: float,
     qj_end: float,
     wj_end: float,
+    applied_torque: float,
     temperature: float,
     decay: float,
+    transit0: float,
 ) -> tuple[float, ...]:
     """Integrate one write of dt in n substeps (`iters` force evaluations each).
 
     Inputs: the current set-point i_set (enabled False: open circuit), the joint load
     (Kl, Bl, th_ref, w_ref, tau_ff: sea.JointLoad), the state (rotor qm, wm; joint qj, wj;
     current i0; the last substep's velocity changes dwm, dwj, the next first guess), with an
-    external joint its end angle and velocity (qj_end, wj_end), the winding temperature and
-    exp(-dt / tau_thermal).
-    Returns (qm, wm, qj, wj, current, dwm, dwj; the linkage partials x, dx_dth, dx_dnut and the
-    elastic energy at the end; battery, driver loss, copper, friction, screw, joint work,
-    d_spring, d_rotor, d_inductance [J]; mean winding voltage, battery current, winding
-    current, load torque, device torque; winding temperature)."""
+    external joint its end angle and velocity (qj_end, wj_end) and the torque MuJoCo applied
+    (all three unused otherwise), the winding temperature, exp(-dt / tau_thermal) and the work
+    in transit (sea.py's module docstring).
+    Returns (qm, wm, qj, wj, current, dwm, dwj; at the end, the linkage partials x, dx_dth,
+    dx_dnut and the device torque; mean winding voltage, battery current, winding current,
+    load torque and device torque; winding temperature; work in transit; then the write's
+    EnergyTerms, in their order)."""
     k = p[K]
     tension_only = p[TENSION_ONLY] != 0.0
     ratio = p[RATIO]
@@ -234,6 +245,8 @@ def advance(  # noqa: PLR0917
     pq = p[PQ]
     vd2 = p[VD2]
 
+    qj0 = qj
+    wj0 = wj
     h = dt / n
     hh = 0.5 * h
     th_ref += hh * w_ref  # the reference moves on at its velocity over the write
@@ -437,11 +450,26 @@ def advance(  # noqa: PLR0917
         qj = qj_end
         wj = wj_end
     x_e, dxdth_e, dxdn_e = partials(p, qj, qm)
+    f_e = 0.0 if (tension_only and x_e < 0.0) else k * x_e
+    tau_e = -f_e * dxdth_e
     e_end = elastic_energy(p, x_e, ratio * qm)
     d_ind = 0.5 * Lw * (i_prev * i_prev - i0 * i0)
     battery = losses + copper + em + d_ind
     # one-node winding temperature, exact for constant copper loss over dt
     t_inf = p[AMBIENT] + p[RTH] * copper / dt
+    if external:
+        # the joint work MuJoCo's kick gave, and the half of this drift's spring work that the
+        # next kick books (sea.py's module docstring)
+        joint_work = applied_torque * 0.5 * dt * (wj0 + wj_end)
+        transit = 0.5 * tau_e * (qj_end - qj0)
+        d_transit = transit - transit0
+        coupling = work - joint_work - d_transit
+        tau_mean = applied_torque
+    else:
+        joint_work = work
+        transit = transit0
+        d_transit = coupling = 0.0
+        tau_mean = tdev / n
     return (
         qm,
         wm,
@@ -453,20 +481,23 @@ def advance(  # noqa: PLR0917
         x_e,
         dxdth_e,
         dxdn_e,
-        e_end,
+        tau_e,
+        (vsum + Lw * (i_prev - i0)) / dt,
+        battery / (p[VBUS] * dt),
+        isum / dt,
+        tload / n,
+        tau_mean,
+        t_inf + (temperature - t_inf) * decay,
+        transit,
         battery,
         losses,
         copper,
         fric,
         screw,
-        work,
+        joint_work,
         e_end - e_spring0,
         0.5 * J * wm * wm - ke0,
         d_ind,
-        (vsum + Lw * (i_prev - i0)) / dt,
-        battery / (p[VBUS] * dt),
-        isum / dt,
-        tload / n,
-        tdev / n,
-        t_inf + (temperature - t_inf) * decay,
+        coupling,
+        d_transit,
     )

@@ -26,8 +26,16 @@ Index = npt.NDArray[np.int64]
 STEP, STEP_POSITIVE, WORK, POSITIVE = 0, 1, 2, 3
 
 
+# One explicit signature, compiled (or loaded from the cache) at import (see sea_kernel)
+_F, _I = "float64[::1]", "int64[::1]"
+_BOOK = (
+    f"void(float64[:, ::1], {_F}, {_F}, float64, boolean, {_F}, {_I}, {_F}, boolean, {_F}, "
+    f"{_F}, {_F}, {_F}, {_I}, {_I}, int64, {_F}, {_F}, {_F}, int64, int64, int64)"
+)
+
+
 # positional: a compiled function takes no keyword-only parameters
-@njit(cache=True)
+@njit(_BOOK, cache=True)
 def book(  # noqa: PLR0917
     acc: Array,
     v0: Array,
