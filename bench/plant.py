@@ -4,7 +4,9 @@ Figures, each beside a baseline measured in this run:
 * plant step, both joints, one 1 ms tick with the wearer's impedance load and the substep
   count the sim backend chooses [us]; goal <= 50 us, stretch <= 20 us. Baselines: a Python
   loop calling a no-op of the same arity twice per tick, and two small numpy calls per tick
-  (what a numpy-vector plant would pay in call overhead alone).
+  (what a numpy-vector plant would pay in call overhead alone). Beside it, the compiled
+  kernel alone (`sea_kernel.advance` called as the plant calls it: numba's dispatch of its
+  arguments and the physics), against the whole step.
 * the HAL's `derive` through the device description, per joint [us]; goal <= 5 us.
 * the whole `sim` backend (wearer + both plants + sensors + ground truth), write + read [us].
 * energy closure over one stride with assist currents: worst per-tick |residual| / sum of the
@@ -29,6 +31,7 @@ import numpy as np  # noqa: E402
 
 from exo_pantoe_control.device import DEVICE  # noqa: E402
 from exo_pantoe_control.hardware.backend import JointCommand  # noqa: E402
+from exo_pantoe_sim import sea_kernel  # noqa: E402
 from exo_pantoe_sim.backend import SimBackend  # noqa: E402
 from exo_pantoe_sim.sea import JointLoad  # noqa: E402
 
@@ -62,6 +65,35 @@ def plant_cost() -> tuple[float, dict[str, int]]:
             step_t(c, DT, load_t)
 
     return _best(run), {"ankle": ankle.substeps, "toe": toe.substeps}
+
+
+def kernel_cost() -> float:
+    """sea_kernel.advance twice per tick with each plant's own arguments (its state held: the
+    step's cost does not depend on it; two force evaluations per substep, always)."""
+    backend = SimBackend()
+    backend.configure({"seed": 1})
+    calls = []
+    for name, load in (("ankle", JointLoad(400.0, 3.0)), ("toe", JointLoad(20.0, 0.1))):
+        p = backend.plant(name)
+        calls.append(
+            (
+                p._params,
+                *(0.5, True, DT, p.substeps, p.iterations),
+                *load._replace(angle_ref=p.joint_angle),
+                *(p.motor_angle, p.motor_velocity, p.joint_angle, p.joint_velocity, p.current),
+                *p._dw,
+                *(0.0, 0.0, 0.0, p.winding_temperature, math.exp(-DT / p._tau_th), 0.0),
+            )
+        )
+    advance = sea_kernel.advance
+    a, t = calls
+
+    def run() -> None:
+        for _ in range(TICKS):
+            advance(*a)
+            advance(*t)
+
+    return _best(run)
 
 
 def noop_cost() -> float:
@@ -134,6 +166,7 @@ def energy_closure() -> float:
 
 def main() -> dict[str, float]:
     plant, substeps = plant_cost()
+    kernel = kernel_cost()
     noop = noop_cost()
     numpy_calls = numpy_cost()
     derive = derive_cost()
@@ -142,6 +175,7 @@ def main() -> dict[str, float]:
     rows = [
         ("plant step, both joints [us/tick]", plant, noop, "2 no-op calls", plant <= 50.0),
         ("  stretch goal 20 us; vs numpy", plant, numpy_calls, "2 numpy dot", plant <= 20.0),
+        ("  the compiled kernel alone [us/tick]", kernel, plant, "plant step", None),
         ("device derive, one joint [us]", derive, noop / 2, "1 no-op call", derive <= 5.0),
         ("sim backend write+read [us/tick]", backend, plant, "plant step", None),
         ("energy closure, worst tick [%]", 100 * closure, 0.5, "goal 0.5 %", closure <= 0.005),
@@ -155,6 +189,7 @@ def main() -> dict[str, float]:
     print("goals: plant <= 50 us (stretch 20 us), derive <= 5 us, closure <= 0.5 %")
     return {
         "plant_step_us": plant,
+        "plant_kernel_us": kernel,
         "noop_baseline_us": noop,
         "numpy_baseline_us": numpy_calls,
         "derive_us": derive,
