@@ -172,6 +172,73 @@ def test_the_header_records_the_bodys_overridden_values(base: reference.Referenc
     assert list(weak) == list(default)
 
 
+def test_a_warm_start_resumes_from_a_gait_files_decision_vector(
+    base: reference.ReferenceGait,
+) -> None:
+    # 0 generations from the shipped 1.1 gait (its base is this learning search's gait): the
+    # stored point scores to the stored best objective and the gait is the file's, bit for bit
+    shipped = reference.load(1.1)
+    gait, res = optimise(
+        P, base, search=Search(generations=0, workers=1), start=shipped, log=lambda _: None
+    )
+    assert res.evaluations == 1
+    assert res.value == float(shipped.provenance["best_objective"])
+    assert np.array_equal(res.x, decision_vector(shipped))
+
+    def rows(g: reference.ReferenceGait) -> list[str]:  # the file's table, as written
+        return [line for line in g.to_csv().splitlines() if not line.startswith("#")]
+
+    assert rows(gait) == rows(shipped)
+    assert gait.provenance["start"].startswith("warm start from the decision vector")
+    assert shipped.provenance["best_objective"] in gait.provenance["start"]
+    # another search's base is refused: the rigid plate's gait corrected the shipped gait
+    with pytest.raises(BodyParameterError, match="is not this search's base"):
+        optimise(
+            P,
+            base,
+            search=Search(generations=0, workers=1),
+            start=reference.load(1.1, foot_case="rigid_plate"),
+            log=lambda _: None,
+        )
+    with pytest.raises(BodyParameterError, match="decision layout"):
+        optimise(
+            P,
+            base,
+            search=Search(generations=0, workers=1),
+            layout=Layout(harmonics=1),
+            start=shipped,
+            log=lambda _: None,
+        )
+
+
+def test_a_speed_cutoff_ends_the_walk_where_the_exo_ankle_passes_it(
+    base: reference.ReferenceGait,
+) -> None:
+    from exo_pantoe_sim.body import validation
+    from exo_pantoe_sim.body.sim import BodySim, walk
+
+    short = Objective(walk_strides=6, first=3, last=4)
+    ticks = short.walk_strides * base.n
+    speed = np.abs(walk(BodySim(P, base), ticks).qd[:, validation.ANKLE])
+    peak = float(speed.max())
+    above = Objective(walk_strides=6, first=3, last=4, speed_cutoff=peak + 0.01)
+    below = Objective(walk_strides=6, first=3, last=4, speed_cutoff=peak - 0.01)
+    ok = score(P, base, short)
+    assert score(P, base, above) == ok < 1e5  # never passed: the objective as without one
+    first = int(np.flatnonzero(speed > peak - 0.01)[0])
+    assert score(P, base, below) == 1e6 * (2.0 - first / ticks) > 1e6
+    # the header names a cutoff; a search without one writes the header it always wrote
+    res = CmaResult(np.zeros(Layout().size), 1.0, 1, [1.0])
+    named = provenance(base, res, Search(), Layout(), below)
+    assert named["speed_cutoff"].startswith(f"{peak - 0.01!r} rad/s")
+    assert "speed_cutoff" not in provenance(base, res, Search(), Layout(), short)
+    assert "walk_strides=6" in named["objective"]
+    with pytest.raises(BodyParameterError, match=r"speed_cutoff: 9\.0 rad/s is not in"):
+        Objective(speed_cutoff=9.0)
+    with pytest.raises(BodyParameterError, match="objective strides"):
+        Objective(walk_strides=7, last=7)
+
+
 def test_a_gait_retimed_to_a_stride_time_keeps_its_paths(base: reference.ReferenceGait) -> None:
     # the 1.3 m/s search's start: the 1.1 gait retimed to the speed model's 1.057 s stride
     g = reference.time_scaled(base, 1.3, 1.057)
@@ -192,6 +259,12 @@ def test_a_gait_retimed_to_a_stride_time_keeps_its_paths(base: reference.Referen
         (["--optimise", "--popsize", "2"], "--popsize 2: must be >= 4"),
         (["--base-speed", "1.1"], "--base-speed: only with --optimise"),
         (["--foot-case", "rigid_plate"], "--foot-case rigid_plate: only with --optimise"),
+        (["--start-from", "g0.csv"], "--start-from: only with --optimise"),
+        (["--walk-strides", "21"], "--walk-strides: only with --optimise"),
+        (["--speed-cutoff", "6"], "--speed-cutoff: only with --optimise"),
+        (["--optimise", "--speed-cutoff", "8.5"], "speed_cutoff: 8.5 rad/s is not in (0, 8]"),
+        (["--optimise", "--walk-strides", "7"], "objective strides: need 1 <= first (4)"),
+        (["--optimise", "--start-from", "/nonexistent/g.csv"], "--start-from /nonexistent"),
     ],
 )
 def test_find_gait_refuses_bad_optimise_options_before_searching(

@@ -13,12 +13,16 @@ exo-pantoe-sim find-gait --out FILE [--speed 1.1] [--stride-time 1.149] [--strid
         [--toe-flat [--toe-flat-window A B] [--toe-flat-max-pf DEG]] [--cop-bound] [--ff-gain G]
         [--stepped [--objective power|axis_power|force]]
         [--optimise [--base-speed V] [--generations G] [--seed S] [--workers W] [--popsize L]
-                    [--foot-case CASE]]
+                    [--foot-case CASE] [--start-from FILE] [--walk-strides N]
+                    [--speed-cutoff RAD_S]]
     search a reference periodic gait (find_gait.py) and write it as a gait file; --toe-flat
     starts from the toe-flat terminal stance (chain.py), --stepped runs find_stepped;
     --optimise then corrects that gait by trajectory optimisation (optimise_gait.py, CMA-ES),
     or with --base-speed the gait shipped for that speed, retimed to --speed, --stride-time;
-    --foot-case: the exo foot the optimisation's body walks on (default active_toe).
+    --foot-case: the exo foot the optimisation's body walks on (default active_toe);
+    --start-from: CMA-ES starts from that earlier search's decision vector (a warm start);
+    --walk-strides: the objective's walk (default 9); --speed-cutoff: a walk whose exo ankle
+    passes it counts as ended there (optimise_gait.Objective.speed_cutoff).
 exo-pantoe-sim filmstrip --out stride.png [--gif stride.gif] [--stride 3] [--instants 8]
     walk the shipped gait (no device) and draw one exo stride as sticks, GRF arrows and ankle
     torques (body/filmstrip.py); --gif animates it.
@@ -151,6 +155,29 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
             f"--foot-case {args.foot_case}: only with --optimise (the learning search walks "
             f"{DEFAULT_FOOT_CASE})"
         )
+    for flag, changed in (
+        ("--start-from", args.start_from is not None),
+        ("--walk-strides", args.walk_strides != 9),
+        ("--speed-cutoff", args.speed_cutoff is not None),
+    ):
+        if changed and not args.optimise:
+            raise BodyError(f"{flag}: only with --optimise (it sets the optimisation's search)")
+    if args.optimise:  # the search's settings are refused before any walk
+        from exo_pantoe_sim.body.optimise_gait import Objective
+        from exo_pantoe_sim.body.reference import ReferenceGait
+
+        objective = Objective(
+            walk_strides=args.walk_strides,
+            foot_case=args.foot_case,
+            speed_cutoff=args.speed_cutoff,
+        )
+        start = None
+        if args.start_from is not None:
+            try:
+                text = Path(args.start_from).read_text()
+            except OSError as exc:
+                raise BodyError(f"--start-from {args.start_from}: cannot read it ({exc})") from exc
+            start = ReferenceGait.from_csv(text)
     if args.base_speed is not None:
         from exo_pantoe_sim.body import reference
 
@@ -168,7 +195,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
     else:
         gait = find(p, args.speed, args.stride_time, settings=settings)
     if args.optimise:
-        from exo_pantoe_sim.body.optimise_gait import Objective, Search, optimise
+        from exo_pantoe_sim.body.optimise_gait import Search, optimise
 
         search = Search(
             generations=args.generations,
@@ -176,7 +203,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
             popsize=args.popsize,
             workers=args.workers,
         )
-        gait, res = optimise(p, gait, search=search, objective=Objective(foot_case=args.foot_case))
+        gait, res = optimise(p, gait, search=search, objective=objective, start=start)
         print(
             f"optimised: objective {res.history[0]:.4g} -> {res.value:.4g}, "
             f"{res.evaluations} evaluations"
@@ -340,6 +367,28 @@ def main(argv: list[str] | None = None) -> int:
                 "--speed and --stride-time (instead of a learning search)",
             )
             sp.add_argument("--generations", type=int, default=60, help="CMA-ES generations")
+            sp.add_argument(
+                "--start-from",
+                default=None,
+                metavar="FILE",
+                help="with --optimise: start CMA-ES from the decision vector of this earlier "
+                "search's gait file (same base and layout; a warm start)",
+            )
+            sp.add_argument(
+                "--walk-strides",
+                type=int,
+                default=9,
+                help="with --optimise: strides of the objective's walk (default 9; its range "
+                "and speed hinges and --speed-cutoff see all of them)",
+            )
+            sp.add_argument(
+                "--speed-cutoff",
+                type=float,
+                default=None,
+                metavar="RAD_S",
+                help="with --optimise: a walk whose exo ankle passes this speed counts as ended "
+                "there (the device's 8 rad/s limit less the bare-vs-stack gap; default none)",
+            )
             sp.add_argument("--seed", type=int, default=1, help="CMA-ES seed")
             sp.add_argument("--workers", type=int, default=2, help="processes (each a walk)")
             sp.add_argument(

@@ -153,11 +153,28 @@ class Objective:
     # the exo foot the body walks on (mjcf.FOOT_CASES); out of the repr so that a search on the
     # default foot writes the header it always wrote (`provenance` names any other foot case)
     foot_case: str = field(default=DEFAULT_FOOT_CASE, repr=False)
+    # [rad/s] the device's safety layer ends the whole stack's walk at its velocity limit: with
+    # a cutoff, a bare walk whose exo ankle passes it counts as ended at that tick (FAIL x (2 -
+    # the fraction walked to it)), whichever stride it is in. The bare body does not carry the
+    # device's torque, so the cutoff sits below the limit by the measured bare-vs-stack gap
+    # (docs/wearer.md). None: no cutoff (every shipped gait's objective; out of the repr, as
+    # foot_case, so their headers are unchanged; `provenance` names a cutoff)
+    speed_cutoff: float | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.foot_case not in FOOT_CASES:
             raise BodyParameterError(
                 f"objective foot_case: {self.foot_case!r} is not one of {', '.join(FOOT_CASES)}"
+            )
+        if not 1 <= self.first <= self.last < self.walk_strides:
+            raise BodyParameterError(
+                f"objective strides: need 1 <= first ({self.first}) <= last ({self.last}) < "
+                f"walk_strides ({self.walk_strides})"
+            )
+        if self.speed_cutoff is not None and not 0.0 < self.speed_cutoff <= 8.0:
+            raise BodyParameterError(
+                f"objective speed_cutoff: {self.speed_cutoff} rad/s is not in (0, 8] (the "
+                "device's velocity limit)"
             )
 
 
@@ -179,6 +196,10 @@ def score(p: BodyParams, gait: ReferenceGait, obj: Objective = Objective()) -> f
     walked = trace.t.shape[0] / ticks
     if trace.ended is not None:
         return FAIL * (2.0 - walked)
+    if obj.speed_cutoff is not None:
+        over = np.flatnonzero(np.abs(trace.qd[:, validation.ANKLE]) > obj.speed_cutoff)
+        if over.size:  # the device would have latched its fault here
+            return FAIL * (2.0 - over[0] / ticks)
     try:
         result = validation.evaluate(trace, p, p["tick"], first=obj.first, last=obj.last)
     except ValueError:  # too few heel strikes: the foot does not step like a gait
@@ -305,15 +326,18 @@ def optimise(
     search: Search = Search(),
     layout: Layout = Layout(),
     objective: Objective = Objective(),
+    start: ReferenceGait | None = None,
     log: Callable[[str], None] = print,
 ) -> tuple[ReferenceGait, CmaResult]:
-    """Search the decision vector from 0 (the base itself); returns the corrected gait with
-    its provenance (base, objective, decision vector, optimiser, seed, evaluations, best).
+    """Search the decision vector from 0 (the base itself), or from the decision vector of
+    `start`, an earlier search's gait file on the same base and layout (a warm start: its
+    generations are not lost); returns the corrected gait with its provenance (base,
+    objective, start, decision vector, optimiser, seed, evaluations, best).
     The base is taken in its file form (9 digits), so a base read from a gait file and the
     same gait straight from a search give the same search, and `rebuild` the same file."""
     base = canonical(base)
     work = (p, base, layout, objective)
-    x0 = np.zeros(layout.size)
+    x0 = np.zeros(layout.size) if start is None else start_point(base, start, layout)
     with _evaluator(search.workers, work) as evaluate_all:
         res = cma_es(
             evaluate_all,
@@ -325,8 +349,29 @@ def optimise(
             log=log,
         )
     gait = apply(base, res.x, layout)
-    gait.provenance = provenance(base, res, search, layout, objective, p=p)
+    gait.provenance = provenance(base, res, search, layout, objective, p=p, start=start)
     return gait, res
+
+
+def start_point(base: ReferenceGait, start: ReferenceGait, layout: Layout) -> Array:
+    """The decision vector of an earlier search's gait, refused unless that search corrected
+    this very base (its `base_decision_vector`, or none for a base that is no search's) with
+    this layout: the same vector on another base is another gait."""
+    prov = start.provenance
+    if prov.get("decision") != repr(layout):
+        raise BodyParameterError(
+            f"start gait: decision layout {prov.get('decision')!r} != {layout!r}"
+        )
+    if prov.get("base_decision_vector") != base.provenance.get("decision_vector"):
+        raise BodyParameterError(
+            "start gait: its base (base_decision_vector in its header) is not this search's base"
+        )
+    x0 = decision_vector(start)
+    if x0.shape != (layout.size,):
+        raise BodyParameterError(
+            f"start gait: decision_vector has {x0.shape[0]} values, the layout {layout.size}"
+        )
+    return x0
 
 
 @contextmanager
@@ -357,6 +402,7 @@ def provenance(
     objective: Objective,
     *,
     p: BodyParams | None = None,
+    start: ReferenceGait | None = None,
 ) -> dict[str, str]:
     # the body's overridden values (`--set`, with_values) are part of what the gait was
     # trained on: a weak ankle's gait records its strength
@@ -383,6 +429,24 @@ def provenance(
         **(
             {"foot_case": f"{objective.foot_case}: the body walks this exo foot (mjcf.py)"}
             if objective.foot_case != DEFAULT_FOOT_CASE
+            else {}
+        ),
+        **(
+            {
+                "speed_cutoff": f"{objective.speed_cutoff!r} rad/s: a walk whose exo ankle "
+                "passes it ends there (the device's velocity limit less the bare-vs-stack gap)"
+            }
+            if objective.speed_cutoff is not None
+            else {}
+        ),
+        **(
+            {
+                "start": "warm start from the decision vector of an earlier search on this base "
+                f"(its best_objective {start.provenance.get('best_objective')}, "
+                f"{start.provenance.get('objective', '?').split(':')[0]}, "
+                f"{start.provenance.get('optimiser', '?')})"
+            }
+            if start is not None
             else {}
         ),
         "decision": repr(layout),
