@@ -265,6 +265,8 @@ def test_a_gait_retimed_to_a_stride_time_keeps_its_paths(base: reference.Referen
         (["--optimise", "--speed-cutoff", "8.5"], "speed_cutoff: 8.5 rad/s is not in (0, 8]"),
         (["--optimise", "--walk-strides", "7"], "objective strides: need 1 <= first (4)"),
         (["--optimise", "--start-from", "/nonexistent/g.csv"], "--start-from /nonexistent"),
+        (["--sigma0", "0.2"], "--sigma0: only with --optimise"),
+        (["--optimise", "--sigma0", "0"], "--sigma0 0.0: must be in (0, 10]"),
     ],
 )
 def test_find_gait_refuses_bad_optimise_options_before_searching(

@@ -382,8 +382,8 @@ def test_a_strength_without_its_own_gait_walks_the_speeds_and_the_plate_its_own(
 def test_a_strengths_own_gait_is_the_hinged_feets_at_that_strength_only(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # none is shipped yet (docs/wearer.md "A weak ankle's own gait"): a package data folder with
-    # one, the 0.9 m/s gait standing in for a 1.1 m/s gait trained at strength 0.25
+    # the lookup itself, on a package data folder with one, the 0.9 m/s gait standing in for a
+    # 1.1 m/s gait trained at strength 0.25 (the shipped one: the tests below)
     from importlib import resources
 
     from exo_pantoe_sim.body import reference
@@ -406,3 +406,66 @@ def test_a_strengths_own_gait_is_the_hinged_feets_at_that_strength_only(
     assert reference.load(1.1, foot_case="rigid_plate", strength=0.25).to_csv() == (
         reference.ReferenceGait.from_csv(rigid).to_csv()
     )
+
+
+# The weak ankle's own 1.1 m/s gait (docs/wearer.md "A weak ankle's own gait"): the shipped
+# 1.1 m/s gait trajectory-optimised on the body with strength 0.25 (the exo ankle's capacity
+# 45 N m), warm-started from a 120-generation search on the same base, on a 21-stride walk
+# with a 6.75 rad/s exo-ankle speed cutoff (the device's 8 rad/s less the measured bare-vs-
+# stack gap), 150 generations. It passes the rows a 45 N m ankle can (the ankle moment rows
+# cannot: S1's peak is 1.1-1.5 N m/kg, the weak ankle's at most 0.6), and the whole stack walks
+# it (tests/sim/test_dynamic_wearer.py).
+WEAK_GAIT = "reference_gait_1p1mps_s0p25.csv"
+PASSING_ROWS_WEAK = {
+    "GRF maximum, any tick",
+    "stance fraction (mean)",
+    "ankle positive work",
+    "hip angle: max excess over S1 mean +- 2 SD",
+}
+WEAK = P.with_values(strength=0.25)
+
+
+def test_the_weak_ankle_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
+    from importlib import resources
+
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.optimise_gait import (
+        Objective,
+        apply,
+        canonical,
+        decision_vector,
+        rebuild,
+        score,
+    )
+
+    shipped = resources.files("exo_pantoe_sim.body").joinpath("data", WEAK_GAIT).read_text()
+    gait = reference.ReferenceGait.from_csv(shipped)
+    assert gait.provenance["body"].endswith("with overrides: strength=0.25")
+    assert gait.provenance["speed_cutoff"].startswith("6.75 rad/s")
+    assert gait.provenance["objective"].startswith("Objective(walk_strides=21, first=4, last=7)")
+    assert gait.provenance["start"].startswith("warm start from the decision vector")
+    base = reference.load(1.1)
+    assert gait.provenance["base_decision_vector"] == base.provenance["decision_vector"]
+    assert rebuild(base, gait) == shipped
+    # the objective the header records is the weak body's 21-stride walk of the stored point:
+    # finished (the exo ankle below the cutoff throughout) and scored to the recorded best
+    point = apply(canonical(base), decision_vector(gait))
+    objective = Objective(walk_strides=21, speed_cutoff=6.75)
+    assert score(WEAK, point, objective) == float(gait.provenance["best_objective"]) < 1e6
+    assert score(WEAK, base, objective) >= 1e6  # the shared gait falls on the weak body
+    for case in (None, "passive_toe", "active_toe"):
+        assert reference.load(1.1, foot_case=case, strength=0.25).to_csv() == gait.to_csv()
+
+
+def test_the_weak_ankle_gait_walks_21_strides_on_the_weak_body_with_its_rows() -> None:
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.sim import BodySim, walk
+
+    gait = reference.load(1.1, strength=0.25)
+    trace = walk(BodySim(WEAK, gait), int(21 * gait.n * 1.1))
+    result = evaluate(trace, WEAK, TICK)
+    assert result.mean_speed == pytest.approx(1.1, abs=0.01)
+    assert {r.name.split(" / S1")[0] for r in result.rows if r.ok} == PASSING_ROWS_WEAK
+    assert float(np.abs(trace.qd[:, ANKLE]).max()) < 6.75  # the cutoff, over every stride
+    # the ankle at its 45 N m cap (plantarflexion is positive torque: docs/conventions.md)
+    assert float(trace.tau[:, ANKLE].max()) == pytest.approx(45.0)

@@ -228,15 +228,16 @@ def test_the_command_line_picks_the_wearer_and_refuses_the_study_while_not_ready
     assert "has not passed its validation check" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("strength", [1.0, 0.5])
+@pytest.mark.parametrize("strength", [1.0, 0.5, 0.25])
 @pytest.mark.parametrize("case", ["passive_toe", "active_toe"])
 def test_nominal_walking_on_the_body_latches_no_safety_fault(
     case: str, strength: float, tmp_path: Path
 ) -> None:
-    # Issue 14: nominal walking in the hinged-toe foot cases, full strength and an exo ankle of
-    # half a healthy one's capacity (it saturates at the push-off peak), the whole stack in fast
-    # mode. (The rigid plate, on its own gait: the next test; strength 0.25 falls within three
-    # strides: docs/fig11.md.)
+    # Issue 14: nominal walking in the hinged-toe foot cases, full strength, an exo ankle of
+    # half a healthy one's capacity (it saturates at the push-off peak) and of a quarter (the
+    # paper's subject, on the gait trained at that strength: docs/wearer.md "A weak ankle's own
+    # gait"; on the shared gait it fell within three strides), the whole stack in fast mode.
+    # (The rigid plate, on its own gait: the next test.)
     s = scen.load(case).with_overrides(strides=2, seed=2)
     s = s.with_node_parameter("hardware_node", "sim.strength", strength)
     result = run_fast(
@@ -250,7 +251,7 @@ def test_nominal_walking_on_the_body_latches_no_safety_fault(
     assert all(m.status & 1 for m in msgs["/exo/ankle/sea_state"][1:])  # enabled throughout
     assert max(abs(m.joint_velocity) for m in msgs["/exo/ankle/sea_state"]) < 8.0
     peak = max(m.ankle_wearer_torque for m in truth)  # the exo ankle's capacity: 180 N m x s
-    assert peak == pytest.approx(90.0) if strength == 0.5 else 90.0 < peak < 180.0
+    assert peak == pytest.approx(180.0 * strength) if strength < 1.0 else 90.0 < peak < 180.0
 
 
 @pytest.mark.parametrize("strength", [1.0, 0.5])

@@ -13,7 +13,7 @@ exo-pantoe-sim find-gait --out FILE [--speed 1.1] [--stride-time 1.149] [--strid
         [--toe-flat [--toe-flat-window A B] [--toe-flat-max-pf DEG]] [--cop-bound] [--ff-gain G]
         [--stepped [--objective power|axis_power|force]]
         [--optimise [--base-speed V] [--generations G] [--seed S] [--workers W] [--popsize L]
-                    [--foot-case CASE] [--start-from FILE] [--walk-strides N]
+                    [--foot-case CASE] [--start-from FILE [--sigma0 S]] [--walk-strides N]
                     [--speed-cutoff RAD_S]]
     search a reference periodic gait (find_gait.py) and write it as a gait file; --toe-flat
     starts from the toe-flat terminal stance (chain.py), --stepped runs find_stepped;
@@ -138,6 +138,8 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
     ):
         if value < low:
             raise BodyError(f"{name} {value}: must be >= {low}")
+    if not 0.0 < args.sigma0 <= 10.0:
+        raise BodyError(f"--sigma0 {args.sigma0}: must be in (0, 10] (decision units)")
     if not 0.0 < args.toe_flat_max_pf <= 90.0:
         raise BodyError(f"--toe-flat-max-pf {args.toe_flat_max_pf}: must be in (0, 90] deg")
     settings = Settings(
@@ -159,6 +161,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
         ("--start-from", args.start_from is not None),
         ("--walk-strides", args.walk_strides != 9),
         ("--speed-cutoff", args.speed_cutoff is not None),
+        ("--sigma0", args.sigma0 != 0.5),
     ):
         if changed and not args.optimise:
             raise BodyError(f"{flag}: only with --optimise (it sets the optimisation's search)")
@@ -199,6 +202,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
 
         search = Search(
             generations=args.generations,
+            sigma0=args.sigma0,
             seed=args.seed,
             popsize=args.popsize,
             workers=args.workers,
@@ -367,6 +371,13 @@ def main(argv: list[str] | None = None) -> int:
                 "--speed and --stride-time (instead of a learning search)",
             )
             sp.add_argument("--generations", type=int, default=60, help="CMA-ES generations")
+            sp.add_argument(
+                "--sigma0",
+                type=float,
+                default=0.5,
+                help="CMA-ES initial step in decision units (default 0.5; a warm start may "
+                "resume near its search's last step)",
+            )
             sp.add_argument(
                 "--start-from",
                 default=None,
