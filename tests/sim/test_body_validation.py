@@ -412,9 +412,9 @@ def test_a_strengths_own_gait_is_the_hinged_feets_at_that_strength_only(
 # 1.1 m/s gait trajectory-optimised on the body with strength 0.25 (the exo ankle's capacity
 # 45 N m), warm-started from a 120-generation search on the same base, on a 21-stride walk
 # with a 6.75 rad/s exo-ankle speed cutoff (the device's 8 rad/s less the measured bare-vs-
-# stack gap), 150 generations. It passes the rows a 45 N m ankle can (the ankle moment rows
-# cannot: S1's peak is 1.1-1.5 N m/kg, the weak ankle's at most 0.6), and the whole stack walks
-# it (tests/sim/test_dynamic_wearer.py).
+# stack gap), 150 generations, then 60 more warm-started from that. It passes the rows a
+# 45 N m ankle can (the ankle moment rows cannot: S1's peak is 1.1-1.5 N m/kg, the weak
+# ankle's at most 0.6), and the whole stack walks it (tests/sim/test_dynamic_wearer.py).
 WEAK_GAIT = "reference_gait_1p1mps_s0p25.csv"
 PASSING_ROWS_WEAK = {
     "GRF maximum, any tick",
@@ -444,6 +444,7 @@ def test_the_weak_ankle_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
     assert gait.provenance["speed_cutoff"].startswith("6.75 rad/s")
     assert gait.provenance["objective"].startswith("Objective(walk_strides=21, first=4, last=7)")
     assert gait.provenance["start"].startswith("warm start from the decision vector")
+    assert "generations=60, seed=1, sigma0=0.2" in gait.provenance["optimiser"]
     base = reference.load(1.1)
     assert gait.provenance["base_decision_vector"] == base.provenance["decision_vector"]
     assert rebuild(base, gait) == shipped
