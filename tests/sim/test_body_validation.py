@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -303,28 +304,29 @@ PASSING_ROWS_RIGID_PLATE = PASSING_ROWS - {
 }
 
 
-def test_the_rigid_plate_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
+def _rebuilt_from_the_1p1_gait(name: str) -> tuple[Any, Any, Any]:
+    """A shipped search's gait file, checked to be rebuilt bit for bit from the shipped 1.1 m/s
+    gait and its stored decision vector; returns (that gait, the 1.1 base, the stored point)."""
     from importlib import resources
 
     from exo_pantoe_sim.body import reference
-    from exo_pantoe_sim.body.optimise_gait import (
-        Objective,
-        apply,
-        canonical,
-        decision_vector,
-        rebuild,
-        score,
-    )
+    from exo_pantoe_sim.body.optimise_gait import apply, canonical, decision_vector, rebuild
 
-    shipped = resources.files("exo_pantoe_sim.body").joinpath("data", RIGID_PLATE_GAIT).read_text()
+    shipped = resources.files("exo_pantoe_sim.body").joinpath("data", name).read_text()
     gait = reference.ReferenceGait.from_csv(shipped)
-    assert gait.provenance["foot_case"].startswith("rigid_plate")
-    assert "generations=200, seed=1" in gait.provenance["optimiser"]
     base = reference.load(1.1)
     assert gait.provenance["base_decision_vector"] == base.provenance["decision_vector"]
     assert rebuild(base, gait) == shipped
+    return gait, base, apply(canonical(base), decision_vector(gait))
+
+
+def test_the_rigid_plate_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
+    from exo_pantoe_sim.body.optimise_gait import Objective, score
+
+    gait, base, point = _rebuilt_from_the_1p1_gait(RIGID_PLATE_GAIT)
+    assert gait.provenance["foot_case"].startswith("rigid_plate")
+    assert "generations=200, seed=1" in gait.provenance["optimiser"]
     # the objective the header records is the rigid plate's walk of the stored point
-    point = apply(canonical(base), decision_vector(gait))
     rigid = score(P, point, Objective(foot_case="rigid_plate"))
     assert rigid == float(gait.provenance["best_objective"])
     assert score(P, base, Objective(foot_case="rigid_plate")) >= 1e6  # its base falls there
@@ -426,31 +428,17 @@ WEAK = P.with_values(strength=0.25)
 
 
 def test_the_weak_ankle_gait_is_rebuilt_from_the_1p1_gait_bit_for_bit() -> None:
-    from importlib import resources
-
     from exo_pantoe_sim.body import reference
-    from exo_pantoe_sim.body.optimise_gait import (
-        Objective,
-        apply,
-        canonical,
-        decision_vector,
-        rebuild,
-        score,
-    )
+    from exo_pantoe_sim.body.optimise_gait import Objective, score
 
-    shipped = resources.files("exo_pantoe_sim.body").joinpath("data", WEAK_GAIT).read_text()
-    gait = reference.ReferenceGait.from_csv(shipped)
+    gait, base, point = _rebuilt_from_the_1p1_gait(WEAK_GAIT)
     assert gait.provenance["body"].endswith("with overrides: strength=0.25")
     assert gait.provenance["speed_cutoff"].startswith("6.75 rad/s")
     assert gait.provenance["objective"].startswith("Objective(walk_strides=21, first=4, last=7)")
     assert gait.provenance["start"].startswith("warm start from the decision vector")
     assert "generations=60, seed=1, sigma0=0.2" in gait.provenance["optimiser"]
-    base = reference.load(1.1)
-    assert gait.provenance["base_decision_vector"] == base.provenance["decision_vector"]
-    assert rebuild(base, gait) == shipped
     # the objective the header records is the weak body's 21-stride walk of the stored point:
     # finished (the exo ankle below the cutoff throughout) and scored to the recorded best
-    point = apply(canonical(base), decision_vector(gait))
     objective = Objective(walk_strides=21, speed_cutoff=6.75)
     assert score(WEAK, point, objective) == float(gait.provenance["best_objective"]) < 1e6
     assert score(WEAK, base, objective) >= 1e6  # the shared gait falls on the weak body
