@@ -138,7 +138,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
     ):
         if value < low:
             raise BodyError(f"{name} {value}: must be >= {low}")
-    if not 0.0 < args.sigma0 <= 10.0:
+    if args.sigma0 is not None and not 0.0 < args.sigma0 <= 10.0:
         raise BodyError(f"--sigma0 {args.sigma0}: must be in (0, 10] (decision units)")
     if not 0.0 < args.toe_flat_max_pf <= 90.0:
         raise BodyError(f"--toe-flat-max-pf {args.toe_flat_max_pf}: must be in (0, 90] deg")
@@ -159,9 +159,9 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
         )
     for flag, changed in (
         ("--start-from", args.start_from is not None),
-        ("--walk-strides", args.walk_strides != 9),
+        ("--walk-strides", args.walk_strides is not None),
         ("--speed-cutoff", args.speed_cutoff is not None),
-        ("--sigma0", args.sigma0 != 0.5),
+        ("--sigma0", args.sigma0 is not None),
     ):
         if changed and not args.optimise:
             raise BodyError(f"{flag}: only with --optimise (it sets the optimisation's search)")
@@ -170,7 +170,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
         from exo_pantoe_sim.body.reference import ReferenceGait
 
         objective = Objective(
-            walk_strides=args.walk_strides,
+            walk_strides=Objective.walk_strides if args.walk_strides is None else args.walk_strides,
             foot_case=args.foot_case,
             speed_cutoff=args.speed_cutoff,
         )
@@ -202,7 +202,7 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
 
         search = Search(
             generations=args.generations,
-            sigma0=args.sigma0,
+            sigma0=Search.sigma0 if args.sigma0 is None else args.sigma0,
             seed=args.seed,
             popsize=args.popsize,
             workers=args.workers,
@@ -374,7 +374,7 @@ def main(argv: list[str] | None = None) -> int:
             sp.add_argument(
                 "--sigma0",
                 type=float,
-                default=0.5,
+                default=None,
                 help="CMA-ES initial step in decision units (default 0.5; a warm start may "
                 "resume near its search's last step)",
             )
@@ -388,7 +388,7 @@ def main(argv: list[str] | None = None) -> int:
             sp.add_argument(
                 "--walk-strides",
                 type=int,
-                default=9,
+                default=None,
                 help="with --optimise: strides of the objective's walk (default 9; its range "
                 "and speed hinges and --speed-cutoff see all of them)",
             )
