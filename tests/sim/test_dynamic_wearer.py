@@ -228,6 +228,27 @@ def test_the_command_line_picks_the_wearer_and_refuses_the_study_while_not_ready
     assert "has not passed its validation check" in capsys.readouterr().err
 
 
+def _walks_nominally(case: str, strength: float, strides: int, tmp_path: Path) -> list[Any]:
+    """Walk `strides` strides of a foot case on the body (the whole stack, fast mode, seed 2)
+    and check it walked nominally: no failure, every event in order, the body standing on the
+    exo foot, the ankle SEA enabled throughout and under the device's 8 rad/s. Returns the
+    ground truth."""
+    s = scen.load(case).with_overrides(strides=strides, seed=2)
+    s = s.with_node_parameter("hardware_node", "sim.strength", strength)
+    result = run_fast(
+        s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), tmp_path / "b"
+    )
+    assert result.failure == "" and result.strides == strides
+    msgs = read_msgs(tmp_path / "b", ["/exo/sim/ground_truth", "/exo/ankle/sea_state"])
+    truth: list[Any] = msgs["/exo/sim/ground_truth"]
+    events = [1, 2, 3, 4, 5] * (strides - 1) + [1]
+    assert [m.event for m in truth if m.event][: len(events)] == events
+    assert max(m.vertical_grf for m in truth) > 500.0  # the body stands on the exo foot
+    assert all(m.status & 1 for m in msgs["/exo/ankle/sea_state"][1:])  # enabled throughout
+    assert max(abs(m.joint_velocity) for m in msgs["/exo/ankle/sea_state"]) < 8.0
+    return truth
+
+
 @pytest.mark.parametrize("strength", [1.0, 0.5, 0.25])
 @pytest.mark.parametrize("case", ["passive_toe", "active_toe"])
 def test_nominal_walking_on_the_body_latches_no_safety_fault(
@@ -238,18 +259,7 @@ def test_nominal_walking_on_the_body_latches_no_safety_fault(
     # paper's subject, on the gait trained at that strength: docs/wearer.md "A weak ankle's own
     # gait"; on the shared gait it fell within three strides), the whole stack in fast mode.
     # (The rigid plate, on its own gait: the next test.)
-    s = scen.load(case).with_overrides(strides=2, seed=2)
-    s = s.with_node_parameter("hardware_node", "sim.strength", strength)
-    result = run_fast(
-        s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), tmp_path / "b"
-    )
-    assert result.failure == "" and result.strides == 2
-    msgs = read_msgs(tmp_path / "b", ["/exo/sim/ground_truth", "/exo/ankle/sea_state"])
-    truth = msgs["/exo/sim/ground_truth"]
-    assert [m.event for m in truth if m.event][:6] == [1, 2, 3, 4, 5, 1]
-    assert max(m.vertical_grf for m in truth) > 500.0  # the body stands on the exo foot
-    assert all(m.status & 1 for m in msgs["/exo/ankle/sea_state"][1:])  # enabled throughout
-    assert max(abs(m.joint_velocity) for m in msgs["/exo/ankle/sea_state"]) < 8.0
+    truth = _walks_nominally(case, strength, 2, tmp_path)
     peak = max(m.ankle_wearer_torque for m in truth)  # the exo ankle's capacity: 180 N m x s
     assert peak == pytest.approx(180.0 * strength) if strength < 1.0 else 90.0 < peak < 180.0
 
@@ -263,19 +273,8 @@ def test_the_rigid_plate_walks_its_own_gait_with_no_safety_fault(
     # with a toe joint the plate pivoted on its tip and the exo ankle passed the device's
     # 8 rad/s at the second push-off (FAULT_LIMIT at 1.82 s with this seed): 3 strides walk
     # past it. The plate stays welded (toe angle 0) and the body stands on it.
-    s = scen.load("rigid_plate").with_overrides(strides=3, seed=2)
-    s = s.with_node_parameter("hardware_node", "sim.strength", strength)
-    result = run_fast(
-        s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), tmp_path / "b"
-    )
-    assert result.failure == "" and result.strides == 3
-    msgs = read_msgs(tmp_path / "b", ["/exo/sim/ground_truth", "/exo/ankle/sea_state"])
-    truth = msgs["/exo/sim/ground_truth"]
-    assert [m.event for m in truth if m.event][:11] == [1, 2, 3, 4, 5] * 2 + [1]
+    truth = _walks_nominally("rigid_plate", strength, 3, tmp_path)
     assert all(m.toe_angle == 0.0 for m in truth)
-    assert max(m.vertical_grf for m in truth) > 500.0
-    assert all(m.status & 1 for m in msgs["/exo/ankle/sea_state"][1:])  # enabled throughout
-    assert max(abs(m.joint_velocity) for m in msgs["/exo/ankle/sea_state"]) < 8.0
 
 
 def test_a_fall_of_the_body_is_a_latched_fault_not_a_crash(tmp_path: Path) -> None:
