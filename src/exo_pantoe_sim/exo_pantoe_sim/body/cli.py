@@ -18,7 +18,8 @@ exo-pantoe-sim find-gait --out FILE [--speed 1.1] [--stride-time 1.149] [--strid
     search a reference periodic gait (find_gait.py) and write it as a gait file; --toe-flat
     starts from the toe-flat terminal stance (chain.py), --stepped runs find_stepped;
     --optimise then corrects that gait by trajectory optimisation (optimise_gait.py, CMA-ES),
-    or with --base-speed the gait shipped for that speed, retimed to --speed, --stride-time;
+    or with --base-speed the gait shipped for that speed (for this foot case and strength,
+    reference.shipped_name), retimed to --speed, --stride-time;
     --foot-case: the exo foot the optimisation's body walks on (default active_toe);
     --start-from: CMA-ES starts from that earlier search's decision vector (a warm start);
     --walk-strides: the objective's walk (default 9); --speed-cutoff: a walk whose exo ankle
@@ -186,9 +187,11 @@ def cmd_find_gait(args: argparse.Namespace) -> int:
 
         if not args.optimise:
             raise BodyError("--base-speed: only with --optimise (it names the search's start)")
-        gait = reference.load(args.base_speed)
+        # the gait this foot and strength walk at the base speed (a weak ankle's, a foot's own)
+        name = reference.shipped_name(args.base_speed, args.foot_case, p["strength"])
+        gait = reference.load(args.base_speed, foot_case=args.foot_case, strength=p["strength"])
         if abs(gait.speed - args.speed) > 1e-9 or gait.n != round(args.stride_time / p["tick"]):
-            gait = reference.time_scaled(gait, args.speed, args.stride_time)
+            gait = reference.time_scaled(gait, args.speed, args.stride_time, name=name)
     elif args.stepped:
         steps = StepSettings(
             settle=args.settle if args.settle > 0 else StepSettings.settle,

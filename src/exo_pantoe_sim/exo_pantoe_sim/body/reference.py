@@ -144,46 +144,55 @@ class ReferenceGait:
         return g
 
 
+def shipped_name(speed: float = 1.1, foot_case: str | None = None, strength: float = 1.0) -> str:
+    """The data file `load` reads for this speed, foot case and strength (data/<name>).
+
+    With a foot case (mjcf.FOOT_CASES), that foot's own gait for the speed when one is shipped:
+    first one trained at exactly this strength (reference_gait_<speed>_<foot_case>_s<strength>.csv),
+    then one trained at full strength (reference_gait_<speed>_<foot_case>.csv: a gait the body
+    was trained on with that foot, docs/wearer.md "Rigid plate"). Else, with a `strength` other
+    than 1 (body params: the exo ankle's torque capacity), the hinged-toe feet (no foot case,
+    passive_toe, active_toe) walk the gait trained with that weak ankle when one is shipped for
+    exactly that strength (reference_gait_<speed>_s<strength>.csv, docs/wearer.md "A weak
+    ankle's own gait"); where the rigid plate has a gait of its own it keeps it. Else the speed's
+    shared gait (reference_gait_<speed>.csv)."""
+    if not (math.isfinite(strength) and strength >= 0.0):
+        raise BodyParameterError(f"strength: {strength!r} must be a finite value >= 0")
+    data = resources.files("exo_pantoe_sim.body").joinpath("data")
+    tag = f"{speed:.1f}mps".replace(".", "p", 1)
+    candidates = []
+    if foot_case is not None:
+        if foot_case not in FOOT_CASES:
+            raise BodyParameterError(
+                f"foot_case: {foot_case!r} is not one of {', '.join(FOOT_CASES)}"
+            )
+        if strength != 1.0:
+            candidates.append(f"reference_gait_{tag}_{foot_case}_{strength_tag(strength)}.csv")
+        candidates.append(f"reference_gait_{tag}_{foot_case}.csv")
+    if strength != 1.0 and foot_case != "rigid_plate":
+        candidates.append(f"reference_gait_{tag}_{strength_tag(strength)}.csv")
+    candidates.append(f"reference_gait_{tag}.csv")
+    for name in candidates:
+        if data.joinpath(name).is_file():
+            return name
+    raise BodyParameterError(
+        f"no shipped reference gait for {speed} m/s (looked for data/{candidates[-1]})"
+    )
+
+
 def load(
     speed: float = 1.1,
     path: str | Path | None = None,
     foot_case: str | None = None,
     strength: float = 1.0,
 ) -> ReferenceGait:
-    """The shipped reference gait for `speed` (data/reference_gait_<speed>.csv) or a file.
-
-    With a foot case (mjcf.FOOT_CASES), that foot's own gait for the speed when one is shipped
-    (data/reference_gait_<speed>_<foot_case>.csv: a gait the body was trained on with that
-    foot, docs/wearer.md "Rigid plate"), else the speed's gait as without one. With a
-    `strength` other than 1 (body params: the exo ankle's torque capacity), the hinged-toe
-    feet (no foot case, passive_toe, active_toe) walk the gait trained with that weak ankle
-    when one is shipped for exactly that strength (data/reference_gait_<speed>_s<strength>.csv,
-    docs/wearer.md "A weak ankle's own gait"); the rigid plate keeps its own at every strength."""
+    """The shipped reference gait for `speed`, `foot_case` and `strength` (the file
+    `shipped_name` names), or the gait file at `path`."""
     if path is not None:
         return ReferenceGait.from_csv(Path(path).read_text())
-    if not (math.isfinite(strength) and strength >= 0.0):
-        raise BodyParameterError(f"strength: {strength!r} must be a finite value >= 0")
+    name = shipped_name(speed, foot_case, strength)
     data = resources.files("exo_pantoe_sim.body").joinpath("data")
-    tag = f"{speed:.1f}mps".replace(".", "p", 1)
-    if foot_case is not None:
-        if foot_case not in FOOT_CASES:
-            raise BodyParameterError(
-                f"foot_case: {foot_case!r} is not one of {', '.join(FOOT_CASES)}"
-            )
-        own = data.joinpath(f"reference_gait_{tag}_{foot_case}.csv")
-        if own.is_file():
-            return ReferenceGait.from_csv(own.read_text())
-    if strength != 1.0 and foot_case != "rigid_plate":
-        weak = data.joinpath(f"reference_gait_{tag}_{strength_tag(strength)}.csv")
-        if weak.is_file():
-            return ReferenceGait.from_csv(weak.read_text())
-    name = f"reference_gait_{tag}.csv"
-    res = data.joinpath(name)
-    if not res.is_file():
-        raise BodyParameterError(
-            f"no shipped reference gait for {speed} m/s (looked for data/{name})"
-        )
-    return ReferenceGait.from_csv(res.read_text())
+    return ReferenceGait.from_csv(data.joinpath(name).read_text())
 
 
 def strength_tag(strength: float) -> str:
@@ -192,7 +201,7 @@ def strength_tag(strength: float) -> str:
 
 
 def time_scaled(
-    gait: ReferenceGait, speed: float, stride_time: float | None = None
+    gait: ReferenceGait, speed: float, stride_time: float | None = None, name: str | None = None
 ) -> ReferenceGait:
     """The same stride path at another speed: time scaled by gait.speed / speed.
 
@@ -201,6 +210,7 @@ def time_scaled(
     With `stride_time` the stride lasts that long instead (the speed model's stride time: the
     joint paths are retimed to it and the guide path moves at `speed`, so the stride length
     the joints make and the guide's no longer agree; the start of a search, optimise_gait).
+    `name` (e.g. the shipped file's) says in the provenance which gait was retimed.
     """
     ratio = gait.speed / speed if stride_time is None else stride_time / gait.stride_time
     n = max(round(gait.n * ratio), 10)
@@ -217,10 +227,11 @@ def time_scaled(
         )
 
     prov = dict(gait.provenance)
+    which = f"the {gait.speed} m/s gait" + ("" if name is None else f" ({name})")
     prov["time_scaled"] = (
-        f"from the {gait.speed} m/s gait by {ratio:.4f} (not re-optimised)"
+        f"from {which} by {ratio:.4f} (not re-optimised)"
         if stride_time is None
-        else f"from the {gait.speed} m/s gait retimed to {n} ticks ({ratio:.4f}) at {speed} m/s"
+        else f"from {which} retimed to {n} ticks ({ratio:.4f}) at {speed} m/s"
     )
     return ReferenceGait(
         speed,
