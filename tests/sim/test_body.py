@@ -336,6 +336,12 @@ def test_time_scaled_gait_keeps_the_path_and_scales_the_stride() -> None:
     assert s.n == round(g.n * 1.1 / 1.3)
     assert s.q.max(axis=0) == pytest.approx(g.q.max(axis=0), abs=2e-3)
     assert np.max(np.abs(s.qd)) == pytest.approx(np.max(np.abs(g.qd)) * 1.3 / 1.1, rel=0.02)
+    # the provenance says which gait was retimed when it is named (a search's base: cli.py)
+    assert s.provenance["time_scaled"].startswith(f"from the {g.speed} m/s gait by ")
+    named = time_scaled(g, 1.3, 1.057, name="reference_gait_1p1mps_s0p25.csv")
+    assert named.provenance["time_scaled"].startswith(
+        f"from the {g.speed} m/s gait (reference_gait_1p1mps_s0p25.csv) retimed to 1057 ticks"
+    )
 
 
 def test_the_normative_start_is_s1_hip_and_knee_with_both_feet_down_in_double_support() -> None:

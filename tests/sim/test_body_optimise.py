@@ -277,3 +277,38 @@ def test_find_gait_refuses_bad_optimise_options_before_searching(
     out = tmp_path / "g.csv"
     assert main(["find-gait", "--out", str(out), "--strides", "0", *argv]) == 2
     assert message in capsys.readouterr().err and not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("argv", "retimed"),
+    [
+        (["--set", "strength=0.25"], "reference_gait_1p1mps_s0p25.csv"),
+        (
+            ["--set", "strength=0.25", "--foot-case", "rigid_plate"],
+            "reference_gait_1p1mps_rigid_plate.csv",
+        ),
+        ([], "reference_gait_1p1mps.csv"),
+    ],
+)
+def test_a_search_from_another_speed_starts_from_the_gait_that_foot_and_strength_walk_there(
+    argv: list[str], retimed: str, tmp_path: Path
+) -> None:
+    # `--base-speed 1.1`: the 1.1 m/s gait this body's foot and strength walk, retimed to
+    # the new speed's stride (zero generations: the start itself is written)
+    from exo_pantoe_sim.body.cli import main
+
+    out = tmp_path / "g.csv"
+    args = ["find-gait", "--optimise", "--base-speed", "1.1", "--speed", "1.3"]
+    args += ["--stride-time", "1.057", "--generations", "0", "--walk-strides", "8"]
+    assert main([*args, "--out", str(out), *argv]) == 0
+    gait = reference.ReferenceGait.from_csv(out.read_text())
+    assert gait.n == 1057
+    assert gait.provenance["base_time_scaled"].startswith(
+        f"from the 1.1 m/s gait ({retimed}) retimed to 1057 ticks"
+    )
+    # the retimed gait's own search (its decision vector) is what the new search's base was
+    from importlib import resources
+
+    data = resources.files("exo_pantoe_sim.body").joinpath("data")
+    named = reference.ReferenceGait.from_csv(data.joinpath(retimed).read_text())
+    assert gait.provenance["base_decision_vector"] == named.provenance["decision_vector"]

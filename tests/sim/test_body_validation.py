@@ -388,7 +388,7 @@ def test_a_strengths_own_gait_is_the_hinged_feets_at_that_strength_only(
     # 1.1 m/s gait trained at strength 0.25 (the shipped one: the tests below)
     from importlib import resources
 
-    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body import errors, reference
 
     shipped = resources.files("exo_pantoe_sim.body").joinpath("data")
     data = tmp_path / "data"
@@ -408,6 +408,27 @@ def test_a_strengths_own_gait_is_the_hinged_feets_at_that_strength_only(
     assert reference.load(1.1, foot_case="rigid_plate", strength=0.25).to_csv() == (
         reference.ReferenceGait.from_csv(rigid).to_csv()
     )
+    assert reference.shipped_name(1.1, "rigid_plate", 0.25) == RIGID_PLATE_GAIT
+    # a foot's own gait trained at one strength (the 1.3 m/s gait standing in for it) is that
+    # foot's at that strength only, before its full-strength own gait; no other foot takes it
+    (data / "reference_gait_1p1mps_rigid_plate_s0p25.csv").write_text(
+        shipped.joinpath("reference_gait_1p3mps.csv").read_text()
+    )
+    own_weak = reference.ReferenceGait.from_csv(
+        shipped.joinpath("reference_gait_1p3mps.csv").read_text()
+    )
+    assert (
+        reference.shipped_name(1.1, "rigid_plate", 0.25)
+        == "reference_gait_1p1mps_rigid_plate_s0p25.csv"
+    )
+    assert reference.load(1.1, foot_case="rigid_plate", strength=0.25).to_csv() == own_weak.to_csv()
+    assert reference.shipped_name(1.1, "rigid_plate", 0.5) == RIGID_PLATE_GAIT
+    assert reference.shipped_name(1.1, "rigid_plate") == RIGID_PLATE_GAIT
+    for case in (None, "passive_toe", "active_toe"):
+        assert reference.shipped_name(1.1, case, 0.25) == "reference_gait_1p1mps_s0p25.csv"
+        assert reference.shipped_name(1.1, case) == "reference_gait_1p1mps.csv"
+    with pytest.raises(errors.BodyParameterError, match=r"no shipped reference gait for 1.7 m/s"):
+        reference.shipped_name(1.7, "rigid_plate", 0.25)
 
 
 # The weak ankle's own 1.1 m/s gait (docs/wearer.md "A weak ankle's own gait"): the shipped
