@@ -75,16 +75,7 @@ def kernel_cost() -> float:
     calls = []
     for name, load in (("ankle", JointLoad(400.0, 3.0)), ("toe", JointLoad(20.0, 0.1))):
         p = backend.plant(name)
-        calls.append(
-            (
-                p._params,
-                *(0.5, True, DT, p.substeps, p.iterations),
-                *load._replace(angle_ref=p.joint_angle),
-                *(p.motor_angle, p.motor_velocity, p.joint_angle, p.joint_velocity, p.current),
-                *p._dw,
-                *(0.0, 0.0, 0.0, p.winding_temperature, math.exp(-DT / p._tau_th), 0.0),
-            )
-        )
+        calls.append(p.kernel_arguments(0.5, DT, load._replace(angle_ref=p.joint_angle)))
     advance = sea_kernel.advance
     a, t = calls
 

@@ -202,6 +202,8 @@ def test_compiled_linkage_geometry_is_the_description_s_to_the_bit(name: str) ->
             want = joint.linkage.partials(theta, ratio * qm)
             got = sea_kernel.partials(plant._params, theta, qm)
             assert got == want, (theta, qm)
+            # the integrator's value-only copy of the geometry is the same float
+            assert sea_kernel.deflection(plant._params, theta, ratio * qm) == want[0]
             checked += 1
     assert checked == 13 * 11
 

@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from exo_pantoe_control.device import AnkleGuideBar, JointDescription, ToeLever
 from exo_pantoe_sim import sea_kernel
@@ -318,20 +318,20 @@ class SeaPlant:
             raise PlantError(f"{self.joint.name}: an external-joint plant steps with step_external")
         self._advance(current, dt, load, _NOT_EXTERNAL)
 
-    def _advance(
+    def kernel_arguments(
         self,
         current: float | None,
         dt: float,
-        load: JointLoad,
-        external: tuple[float, float, float],
-    ) -> None:
-        """Integrate over dt (sea_kernel.advance); with an external joint, to `external` =
-        (joint angle, joint velocity, applied torque). Sets the state and the write's outputs."""
+        load: JointLoad = FREE_LIMB,
+        external: tuple[float, float, float] = _NOT_EXTERNAL,
+    ) -> tuple[Any, ...]:
+        """The arguments of `sea_kernel.advance` for a write of dt from this state (what
+        `step` / `step_external` pass it; bench/plant.py times the kernel with them)."""
         if dt != self._thermal_decay_dt:
             self._thermal_decay = math.exp(-dt / self._tau_th)
             self._thermal_decay_dt = dt
         dwm, dwj = self._dw
-        out = sea_kernel.advance(
+        return (
             self._params,
             0.0 if current is None else current,
             current is not None,
@@ -351,6 +351,17 @@ class SeaPlant:
             self._thermal_decay,
             self.work_in_transit,
         )
+
+    def _advance(
+        self,
+        current: float | None,
+        dt: float,
+        load: JointLoad,
+        external: tuple[float, float, float],
+    ) -> None:
+        """Integrate over dt (sea_kernel.advance); with an external joint, to `external` =
+        (joint angle, joint velocity, applied torque). Sets the state and the write's outputs."""
+        out = sea_kernel.advance(*self.kernel_arguments(current, dt, load, external))
         (
             qm,
             self.motor_velocity,

@@ -145,6 +145,22 @@ def partials(p: Params, qj: float, qm: float) -> tuple[float, float, float]:
 
 
 @njit(cache=True)
+def deflection(p: Params, qj: float, nut: float) -> float:
+    """The spring's exact deflection x [m] at joint angle qj and nut position nut: the value
+    `partials` returns first, by the same operations in the same order (one copy of the
+    linkage's geometry for every place the integrator needs only the value)."""
+    g0 = p[G0]
+    if p[ANKLE] != 0.0:
+        L = p[G2] + nut
+        c = math.cos(qj + p[G1])
+        return math.sqrt(g0 * g0 + L * L - 2.0 * g0 * L * c) - p[X_REST]
+    beta = p[G1] + qj
+    dx = g0 * math.cos(beta) + (p[G2] + nut)
+    dy = g0 * math.sin(beta) - p[G4]
+    return math.sqrt(dx * dx + dy * dy) - p[X_REST]
+
+
+@njit(cache=True)
 def end_energy(p: Params, nut: float) -> float:
     """Energy in the ball-screw end stops at this nut position [J]."""
     if nut < p[NUT_LO]:
@@ -232,7 +248,6 @@ def advance(  # noqa: PLR0917
     g0 = p[G0]
     g1 = p[G1]
     g2 = p[G2]
-    x_rest = p[X_REST]
     g4 = p[G4]
     ankle = p[ANKLE] != 0.0
     nut_lo = p[NUT_LO]
@@ -267,14 +282,7 @@ def advance(  # noqa: PLR0917
 
     g00 = g0 * g0
     g0x2 = 2.0 * g0
-    # the spring's exact deflection at the start (linkage geometry, value only)
-    nut = ratio * qm
-    if ankle:
-        L = g2 + nut
-        x0 = math.sqrt(g00 + L * L - g0x2 * L * math.cos(qj + g1)) - x_rest
-    else:
-        beta = g1 + qj
-        x0 = math.hypot(g0 * math.cos(beta) + g2 + nut, g0 * math.sin(beta) - g4) - x_rest
+    x0 = x_s  # the spring's exact deflection at the start
     last_it = iters - 1
     copper = em = fric = screw = work = vsum = isum = losses = tload = tdev = 0.0
     for _ in range(n):
@@ -323,15 +331,7 @@ def advance(  # noqa: PLR0917
             # of the substep, F = (P(x1) - P(x0)) / (x1 - x0) and the gradient corrected
             # so that grad . dq = x1 - x0; then the spring's work on rotor and joint is
             # exactly its loss of energy, across the slack/taut kink too.
-            q1j = qj + dqj
-            if ankle:
-                L1 = g2 + ratio * (qm + dqm)
-                x1 = math.sqrt(g00 + L1 * L1 - g0x2 * L1 * math.cos(q1j + g1)) - x_rest
-            else:
-                b1 = g1 + q1j
-                e1 = g0 * math.cos(b1) + g2 + ratio * (qm + dqm)
-                f1 = g0 * math.sin(b1) - g4
-                x1 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
+            x1 = deflection(p, qj + dqj, ratio * (qm + dqm))
             dx = x1 - x0
             nq = dqm * dqm + dqj * dqj
             if nq > 1e-30:
@@ -423,14 +423,7 @@ def advance(  # noqa: PLR0917
         qm += h * wm_avg
         qj += h * wj_avg
         # exact deflection at the substep's end: the next discrete gradient starts here
-        if ankle:
-            L1 = g2 + ratio * qm
-            x0 = math.sqrt(g00 + L1 * L1 - g0x2 * L1 * math.cos(qj + g1)) - x_rest
-        else:
-            b1 = g1 + qj
-            e1 = g0 * math.cos(b1) + g2 + ratio * qm
-            f1 = g0 * math.sin(b1) - g4
-            x0 = math.sqrt(e1 * e1 + f1 * f1) - x_rest
+        x0 = deflection(p, qj, ratio * qm)
         dwm = wm1 - wm
         dwj = wj1 - wj
         wm = wm1

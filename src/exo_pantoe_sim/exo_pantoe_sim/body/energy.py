@@ -113,6 +113,7 @@ class EnergyBook:
         self._qfrc_passive, self._qfrc_spring = d.qfrc_passive, d.qfrc_spring
         self._scale = 0.5 * self._h if self._booking_mid else self._h
         self._v0 = np.zeros(nv)
+        self._scratch = np.zeros((2, nv))  # energy_kernel.book's per-step working rows
         # energy_kernel.book's rows: the last step's works and positive parts, their sums
         self._acc = np.zeros((4, len(self.names)))
         self._w = self._acc[energy_kernel.STEP]  # the last step's works
@@ -190,6 +191,7 @@ class EnergyBook:
             nl,
             nefc,
             split_rows,
+            self._scratch,
         )
         self.steps += 1
 

@@ -30,7 +30,8 @@ STEP, STEP_POSITIVE, WORK, POSITIVE = 0, 1, 2, 3
 _F, _I = "float64[::1]", "int64[::1]"
 _BOOK = (
     f"void(float64[:, ::1], {_F}, {_F}, float64, boolean, {_F}, {_I}, {_F}, boolean, {_F}, "
-    f"{_F}, {_F}, {_F}, {_I}, {_I}, int64, {_F}, {_F}, {_F}, int64, int64, int64)"
+    f"{_F}, {_F}, {_F}, {_I}, {_I}, int64, {_F}, {_F}, {_F}, int64, int64, int64, "
+    "float64[:, ::1])"
 )
 
 
@@ -59,6 +60,7 @@ def book(  # noqa: PLR0917
     nl: int,
     nefc: int,
     split_rows: int,
+    scratch: Array,
 ) -> None:
     """Book one substep: acc[STEP] = each term's work over it [J] (EnergyBook.names' order),
     acc[STEP_POSITIVE] its positive part, added to acc[WORK] and acc[POSITIVE].
@@ -71,12 +73,13 @@ def book(  # noqa: PLR0917
     efc_j flat nefc x nv) their share is `limits`; split_rows > 0: the contact rows are blocks
     of that many facets, and the normal work is each block's force sum x its mean facet
     velocity (`contact_normal`), the rest `contact_friction`. The efc arrays are read only if
-    nl or split_rows."""
+    nl or split_rows. scratch: (2, nv), the step's scaled mid velocities and actuator works
+    (the caller's, so that a substep allocates nothing but the rare rows' J v_mid)."""
     nv = v0.shape[0]
     w = acc[STEP]
     i_lim = i_act + adof.shape[0]
-    vm = np.empty(nv)
-    act = np.empty(nv)
+    vm = scratch[0]
+    act = scratch[1]
     total = 0.0
     passive_work = 0.0
     for j in range(nv):
