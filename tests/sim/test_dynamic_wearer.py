@@ -264,7 +264,7 @@ def test_nominal_walking_on_the_body_latches_no_safety_fault(
     assert peak == pytest.approx(180.0 * strength) if strength < 1.0 else 90.0 < peak < 180.0
 
 
-@pytest.mark.parametrize("strength", [1.0, 0.5])
+@pytest.mark.parametrize("strength", [1.0, 0.5, 0.25])
 def test_the_rigid_plate_walks_its_own_gait_with_no_safety_fault(
     strength: float, tmp_path: Path
 ) -> None:
@@ -272,7 +272,9 @@ def test_the_rigid_plate_walks_its_own_gait_with_no_safety_fault(
     # welded toe, docs/wearer.md "Rigid plate"), the whole stack in fast mode. On the gait found
     # with a toe joint the plate pivoted on its tip and the exo ankle passed the device's
     # 8 rad/s at the second push-off (FAULT_LIMIT at 1.82 s with this seed): 3 strides walk
-    # past it. The plate stays welded (toe angle 0) and the body stands on it.
+    # past it, at full strength, half and a quarter (the paper's subject; at 1.1 m/s the plate
+    # keeps its full-strength gait at every strength). The plate stays welded (toe angle 0)
+    # and the body stands on it.
     truth = _walks_nominally("rigid_plate", strength, 3, tmp_path)
     assert all(m.toe_angle == 0.0 for m in truth)
 
