@@ -227,6 +227,18 @@ def test_a_speed_cutoff_ends_the_walk_where_the_exo_ankle_passes_it(
     assert score(P, base, above) == ok < 1e5  # never passed: the objective as without one
     first = int(np.flatnonzero(speed > peak - 0.01)[0])
     assert score(P, base, below) == 1e6 * (2.0 - first / ticks) > 1e6
+    # a walk that passes the cutoff and falls later ends at the cutoff: the device latches
+    # first (the weak body falls on the shared gait, docs/fig11.md)
+    weak = P.with_values(strength=0.25)
+    fall = walk(BodySim(weak, base), ticks, raise_on_end=False)
+    assert fall.ended is not None
+    fell = fall.t.shape[0]
+    early = np.abs(fall.qd[: fell // 2, validation.ANKLE])
+    cut = min(float(early.max()) - 0.01, 8.0)
+    crossed = int(np.flatnonzero(np.abs(fall.qd[:, validation.ANKLE]) > cut)[0])
+    assert crossed < fell // 2
+    late = Objective(walk_strides=6, first=3, last=4, speed_cutoff=cut)
+    assert score(weak, base, late) == 1e6 * (2.0 - crossed / ticks) > 1e6 * (2.0 - fell / ticks)
     # the header names a cutoff; a search without one writes the header it always wrote
     res = CmaResult(np.zeros(Layout().size), 1.0, 1, [1.0])
     named = provenance(base, res, Search(), Layout(), below)

@@ -194,12 +194,12 @@ def score(p: BodyParams, gait: ReferenceGait, obj: Objective = Objective()) -> f
     ticks = obj.walk_strides * gait.n
     trace = walk(BodySim(p, gait, foot_case=obj.foot_case), ticks, raise_on_end=False)
     walked = trace.t.shape[0] / ticks
-    if trace.ended is not None:
-        return FAIL * (2.0 - walked)
     if obj.speed_cutoff is not None:
         over = np.flatnonzero(np.abs(trace.qd[:, validation.ANKLE]) > obj.speed_cutoff)
-        if over.size:  # the device would have latched its fault here
+        if over.size:  # the device would have latched its fault here, before any later fall
             return FAIL * (2.0 - over[0] / ticks)
+    if trace.ended is not None:
+        return FAIL * (2.0 - walked)
     try:
         result = validation.evaluate(trace, p, p["tick"], first=obj.first, last=obj.last)
     except ValueError:  # too few heel strikes: the foot does not step like a gait
