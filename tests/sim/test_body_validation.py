@@ -479,3 +479,47 @@ def test_the_weak_ankle_gait_walks_21_strides_on_the_weak_body_with_its_rows() -
     assert float(np.abs(trace.qd[:, ANKLE]).max()) < 6.75  # the cutoff, over every stride
     # the ankle at its 45 N m cap (plantarflexion is positive torque: docs/conventions.md)
     assert float(trace.tau[:, ANKLE].max()) == pytest.approx(45.0)
+
+
+# The weak ankle's gaits at 0.9 and 1.3 m/s (docs/wearer.md "A weak ankle's own gait"): each
+# the 1.1 m/s gait that foot walks at strength 0.25 (the hinged feet's s0p25 gait, the rigid
+# plate's own), retimed to the speed model's stride (`--base-speed 1.1`) and optimised on the
+# 45 N m body, on a 13-stride walk with the 6.75 rad/s cutoff (the study there walks 12).
+# (file, speed, stride time, foot case)
+WEAK_SPEED_GAITS = [
+    ("reference_gait_0p9mps_s0p25.csv", 0.9, 1.270, "active_toe"),
+    ("reference_gait_0p9mps_rigid_plate_s0p25.csv", 0.9, 1.270, "rigid_plate"),
+]
+
+
+@pytest.mark.parametrize(("name", "speed", "stride_time", "foot_case"), WEAK_SPEED_GAITS)
+def test_a_weak_ankle_gait_at_another_speed_is_rebuilt_and_rescored_bit_for_bit(
+    name: str, speed: float, stride_time: float, foot_case: str
+) -> None:
+    from importlib import resources
+
+    from exo_pantoe_sim.body import reference
+    from exo_pantoe_sim.body.optimise_gait import (
+        Objective,
+        apply,
+        canonical,
+        decision_vector,
+        rebuild,
+        score,
+    )
+
+    shipped = resources.files("exo_pantoe_sim.body").joinpath("data", name).read_text()
+    gait = reference.ReferenceGait.from_csv(shipped)
+    source = reference.shipped_name(1.1, foot_case, 0.25)
+    start = reference.load(1.1, foot_case=foot_case, strength=0.25)
+    base = reference.time_scaled(start, speed, stride_time, name=source)
+    assert gait.provenance["base_time_scaled"] == base.provenance["time_scaled"]
+    assert gait.provenance["base_decision_vector"] == start.provenance["decision_vector"]
+    assert rebuild(base, gait) == shipped
+    assert gait.provenance["body"].endswith("with overrides: strength=0.25")
+    objective = Objective(walk_strides=13, foot_case=foot_case, speed_cutoff=6.75)
+    point = apply(canonical(base), decision_vector(gait))
+    assert score(WEAK, point, objective) == float(gait.provenance["best_objective"]) < 1e6
+    # the gait this foot walks at this speed and strength, and at no other strength
+    assert reference.shipped_name(speed, foot_case, 0.25) == name
+    assert reference.shipped_name(speed, foot_case, 1.0) != name

@@ -228,12 +228,14 @@ def test_the_command_line_picks_the_wearer_and_refuses_the_study_while_not_ready
     assert "has not passed its validation check" in capsys.readouterr().err
 
 
-def _walks_nominally(case: str, strength: float, strides: int, tmp_path: Path) -> list[Any]:
+def _walks_nominally(
+    case: str, strength: float, strides: int, tmp_path: Path, speed: float = 1.1
+) -> list[Any]:
     """Walk `strides` strides of a foot case on the body (the whole stack, fast mode, seed 2)
     and check it walked nominally: no failure, every event in order, the body standing on the
     exo foot, the ankle SEA enabled throughout and under the device's 8 rad/s. Returns the
     ground truth."""
-    s = scen.load(case).with_overrides(strides=strides, seed=2)
+    s = scen.load(case).with_overrides(strides=strides, seed=2, speed=speed)
     s = s.with_node_parameter("hardware_node", "sim.strength", strength)
     result = run_fast(
         s.with_node_parameter("hardware_node", "sim.wearer", "dynamic"), tmp_path / "b"
@@ -277,6 +279,21 @@ def test_the_rigid_plate_walks_its_own_gait_with_no_safety_fault(
     # and the body stands on it.
     truth = _walks_nominally("rigid_plate", strength, 3, tmp_path)
     assert all(m.toe_angle == 0.0 for m in truth)
+
+
+@pytest.mark.parametrize(
+    ("speed", "case"),
+    [(0.9, "rigid_plate"), (0.9, "passive_toe"), (0.9, "active_toe")],
+)
+def test_the_weak_ankle_walks_every_foot_at_the_other_speeds_on_their_gaits(
+    speed: float, case: str, tmp_path: Path
+) -> None:
+    # Issue 14's strength-0.25 rows at 0.9 and 1.3 m/s: each foot on the gait trained for it
+    # at that speed and strength (docs/wearer.md "A weak ankle's own gait"); on the shared
+    # gaits each faulted or fell within 5 s (docs/fig11.md)
+    truth = _walks_nominally(case, 0.25, 3, tmp_path, speed=speed)
+    assert max(m.ankle_wearer_torque for m in truth) == pytest.approx(45.0)  # at its cap
+    assert truth[-1].speed == speed
 
 
 def test_a_fall_of_the_body_is_a_latched_fault_not_a_crash(tmp_path: Path) -> None:
