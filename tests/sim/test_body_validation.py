@@ -374,7 +374,8 @@ def test_a_strength_without_its_own_gait_walks_the_speeds_and_the_plate_its_own(
         assert reference.load(1.1, foot_case="rigid_plate", strength=strength).to_csv() == (
             rigid.to_csv()
         )
-    assert reference.load(0.9, strength=0.25).to_csv() == reference.load(0.9).to_csv()
+    for speed in (0.9, 1.3):  # their gaits at 0.25: WEAK_SPEED_GAITS below
+        assert reference.load(speed, strength=0.5).to_csv() == reference.load(speed).to_csv()
     assert reference.strength_tag(0.25) == "s0p25" and reference.strength_tag(1) == "s1p0"
     for bad in (-0.1, math.nan, math.inf):
         with pytest.raises(BodyParameterError, match=r"strength: .* must be a finite value >= 0"):
@@ -489,6 +490,8 @@ def test_the_weak_ankle_gait_walks_21_strides_on_the_weak_body_with_its_rows() -
 WEAK_SPEED_GAITS = [
     ("reference_gait_0p9mps_s0p25.csv", 0.9, 1.270, "active_toe"),
     ("reference_gait_0p9mps_rigid_plate_s0p25.csv", 0.9, 1.270, "rigid_plate"),
+    ("reference_gait_1p3mps_s0p25.csv", 1.3, 1.057, "active_toe"),
+    ("reference_gait_1p3mps_rigid_plate_s0p25.csv", 1.3, 1.057, "rigid_plate"),
 ]
 
 

@@ -283,7 +283,7 @@ def test_the_rigid_plate_walks_its_own_gait_with_no_safety_fault(
 
 @pytest.mark.parametrize(
     ("speed", "case"),
-    [(0.9, "rigid_plate"), (0.9, "passive_toe"), (0.9, "active_toe")],
+    [(v, case) for v in (0.9, 1.3) for case in ("rigid_plate", "passive_toe", "active_toe")],
 )
 def test_the_weak_ankle_walks_every_foot_at_the_other_speeds_on_their_gaits(
     speed: float, case: str, tmp_path: Path
