@@ -485,7 +485,7 @@ def test_the_weak_ankle_gait_walks_21_strides_on_the_weak_body_with_its_rows() -
 # The weak ankle's gaits at 0.9 and 1.3 m/s (docs/wearer.md "A weak ankle's own gait"): each
 # the 1.1 m/s gait that foot walks at strength 0.25 (the hinged feet's s0p25 gait, the rigid
 # plate's own), retimed to the speed model's stride (`--base-speed 1.1`) and optimised on the
-# 45 N m body, on a 13-stride walk with the 6.75 rad/s cutoff (the study there walks 12).
+# 45 N m body, on a 13-stride walk with the 6.75 rad/s cutoff (the stack walks 20 on them).
 # (file, speed, stride time, foot case)
 WEAK_SPEED_GAITS = [
     ("reference_gait_0p9mps_s0p25.csv", 0.9, 1.270, "active_toe"),
