@@ -245,11 +245,6 @@ def advance(  # noqa: PLR0917
     stop_hi = p[STOP_HI]
     ks = p[KS]
     bs = p[BS]
-    g0 = p[G0]
-    g1 = p[G1]
-    g2 = p[G2]
-    g4 = p[G4]
-    ankle = p[ANKLE] != 0.0
     nut_lo = p[NUT_LO]
     nut_hi = p[NUT_HI]
     k_end = p[K_END]
@@ -276,13 +271,9 @@ def advance(  # noqa: PLR0917
         wj = wj1 = v_ext
         dwj = 0.0
     i_prev = i0
-    x_s, _, _ = partials(p, qj, qm)
-    e_spring0 = elastic_energy(p, x_s, ratio * qm)
+    x0 = deflection(p, qj, ratio * qm)  # the spring's exact deflection at the start
+    e_spring0 = elastic_energy(p, x0, ratio * qm)
     ke0 = 0.5 * J * wm * wm
-
-    g00 = g0 * g0
-    g0x2 = 2.0 * g0
-    x0 = x_s  # the spring's exact deflection at the start
     last_it = iters - 1
     copper = em = fric = screw = work = vsum = isum = losses = tload = tdev = 0.0
     for _ in range(n):
@@ -310,23 +301,8 @@ def advance(  # noqa: PLR0917
             qm_h = qm + 0.5 * dqm
             qj_h = qj + 0.5 * dqj
             nut = ratio * qm_h
-            if ankle:
-                L = g2 + nut
-                phi = qj_h + g1
-                c = math.cos(phi)
-                Lc = math.sqrt(g00 + L * L - g0x2 * L * c)
-                dx_dth = g0 * L * math.sin(phi) / Lc
-                dx_dm = (L - g0 * c) / Lc * ratio
-            else:
-                beta = g1 + qj_h
-                cb = math.cos(beta)
-                sb = math.sin(beta)
-                a = g2 + nut
-                ddx = g0 * cb + a
-                ddy = g0 * sb - g4
-                ell = math.sqrt(ddx * ddx + ddy * ddy)
-                dx_dth = g0 * (-a * sb - g4 * cb) / ell
-                dx_dm = ddx / ell * ratio
+            _, dx_dth, dx_dnut = partials(p, qj_h, qm_h)
+            dx_dm = dx_dnut * ratio
             # Discrete gradient (Gonzalez): with x0, x1 the exact deflections at the ends
             # of the substep, F = (P(x1) - P(x0)) / (x1 - x0) and the gradient corrected
             # so that grad . dq = x1 - x0; then the spring's work on rotor and joint is
