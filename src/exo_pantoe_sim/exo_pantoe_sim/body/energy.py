@@ -74,9 +74,9 @@ class EnergyBook:
         adof = m.jnt_dofadr[m.actuator_trnid[:, 0]]
         if np.any(m.actuator_trntype != mj.mjtTrn.mjTRN_JOINT) or len(set(adof)) != m.nu:
             raise BodyError("energy book: needs one joint actuator per DOF at most")
-        self._adof = np.ascontiguousarray(adof)
+        self._adof = np.ascontiguousarray(adof, dtype=np.int64)  # energy_kernel's int64[::1]
         ankle, toe = sim.device_dofs()
-        self._dev = np.array([ankle, toe] if toe >= 0 else [ankle])
+        self._dev = np.array([ankle, toe] if toe >= 0 else [ankle], dtype=np.int64)
         self.names: tuple[str, ...] = (
             "device_ankle",
             "device_toe",
@@ -96,7 +96,7 @@ class EnergyBook:
         if m.ntendon or m.opt.density or m.opt.viscosity:
             raise BodyError("energy book: tendons and fluid forces are not booked")
         rows = np.repeat(np.arange(nv), m.D_rownnz)
-        self._ddiag = np.flatnonzero(rows == m.D_colind)
+        self._ddiag = np.flatnonzero(rows == m.D_colind).astype(np.int64)
         if len(self._ddiag) != nv:
             raise BodyError("energy book: qDeriv has no full diagonal")
         self._damp = m.dof_damping  # its own share of D is -damping (passive, not actuator)
@@ -107,9 +107,6 @@ class EnergyBook:
         self._qvel, self._qderiv = d.qvel, d.qDeriv
         self._qfrc_act, self._qfrc_app = d.qfrc_actuator, d.qfrc_applied
         self._qfrc_con = d.qfrc_constraint
-        self._dev = self._dev.astype(np.int64)
-        self._adof = self._adof.astype(np.int64)
-        self._ddiag = self._ddiag.astype(np.int64)
         self._qfrc_passive, self._qfrc_spring = d.qfrc_passive, d.qfrc_spring
         self._scale = 0.5 * self._h if self._booking_mid else self._h
         self._v0 = np.zeros(nv)
