@@ -1,17 +1,20 @@
 """Cost of the sim backend with the dynamic wearer (issue 14), beside its baselines.
 
-Figures, each beside a baseline measured in this run:
-* the dynamic backend's write() + read() per 1 ms tick [us] (both SEA plants, all substeps,
-  the wearer's and the guide's control, contact sensing, events, centre of pressure, the
-  joint and foot sensors, the ground truth), best of REPEATS chunks of TICKS ticks from the
-  same saved start; goal <= 50 us (stretch 35 us);
-* the prescribed backend's write() + read() on the same machine, and the ratio;
+Figures, each beside a baseline measured in this run, best of REPEATS chunks of TICKS 1 ms
+ticks from the same saved start:
+* the dynamic backend's write() per tick [us] (both SEA plants, all substeps, the wearer's and
+  the guide's control, contact sensing and events): the issue's figure, goal <= 50 us
+  (stretch 35 us); and its write() + read() (read() samples the joint and foot sensors and
+  the ground truth: ros2_control's read -> update -> write, one read per tick);
+* the same write() with the Python tick (`compiled_tick = False`: the same kernels with
+  Python between them, body/coupled_tick.py), and the ratio;
+* the prescribed backend's write() and write() + read(), and the ratios;
 * a bare mj_step of the same body model from the same start, and the ratio;
-* where the dynamic tick's time goes: the best chunk again with a timer around each part
-  (SEA plants, mj_step, energy book, the rest of the body's tick, events, ground truth,
-  sensors + feedback, the write's own glue; the SEA's and the book's compiled kernels apart
-  from the Python around them), each part's own time with its timed sub-parts taken out, and
-  the timers' own cost measured and printed beside them;
+* where the dynamic tick's time goes: the best chunk of write() + read() again with a timer
+  around each part (the two compiled calls, mj_step, the book's arguments, the rest of the
+  tick, the write's glue, the plants' state taken back, ground truth, sensors + feedback),
+  each part's own time with its timed sub-parts taken out, and the timers' own cost
+  measured and printed beside them;
 * fast mode's real-time factor with each wearer (passive_toe, 2 strides).
 Run `python bench/dynamic_wearer.py`.
 """
@@ -32,9 +35,8 @@ for p in (ROOT, ROOT / "src" / "exo_pantoe_control", ROOT / "src" / "exo_pantoe_
         sys.path.insert(0, str(p))
 
 from exo_pantoe_control.hardware.backend import JointCommand  # noqa: E402
-from exo_pantoe_sim import sea_kernel  # noqa: E402
 from exo_pantoe_sim.backend import SimBackend  # noqa: E402
-from exo_pantoe_sim.body import energy_kernel  # noqa: E402
+from exo_pantoe_sim.body import coupled_tick  # noqa: E402
 
 TICKS = 500
 REPEATS = 40
@@ -55,9 +57,13 @@ def _best(make: Callable[[], Callable[[], None]]) -> float:
     return best * 1e6
 
 
-def _backend(wearer: str) -> Callable[[], None]:
+def _backend(wearer: str, read: bool, compiled: bool = True) -> Callable[[], None]:
     b = SimBackend()
     b.configure({"seed": 1, "wearer": wearer})
+    if b.dynamic is not None:
+        b.dynamic.compiled_tick = compiled
+    if not read:
+        return lambda: b.write(COMMANDS, DT)
 
     def step() -> None:
         b.write(COMMANDS, DT)
@@ -79,8 +85,11 @@ def _bare() -> Callable[[], None]:
     start = sim.get_state()
     ctrl, qfrc = np.empty((TICKS, m.nu)), np.empty((TICKS, m.nv))
     for i in range(TICKS):
+        # the SEA torques of a tick are in qfrc_applied before its write (the last one's end
+        # put them there), its controls after
+        qfrc[i] = d.qfrc_applied
         b.write(COMMANDS, DT)
-        ctrl[i], qfrc[i] = d.ctrl, d.qfrc_applied
+        ctrl[i] = d.ctrl
     sim.set_state(start)
     rows = iter(range(TICKS))
 
@@ -118,36 +127,24 @@ class _Timers:
         setattr(obj, name, self.timed(getattr(obj, name), part))
 
 
-class _TimedMujoco:
-    """The mujoco module as BodySim.tick sees it (`sim.mj`), with mj_step timed."""
-
-    def __init__(self, mj: Any, timers: _Timers) -> None:
-        self._mj = mj
-        self.mj_step = timers.timed(mj.mj_step, "mj_step")
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._mj, name)
-
-
 # part -> its timed sub-parts (taken out of its own time)
 _NESTED = {
-    "write": ("tick", "events", "sample"),
-    "tick": ("sea", "book", "mj_step"),
-    "sea": ("sea_kernel",),
-    "book": ("book_kernel",),
-    "sample": ("ground_truth",),
+    "write": ("tick",),
+    "tick": ("before", "mj_step", "after", "book_args"),
+    "read": ("sample",),
+    "sample": ("ground_truth", "take_back"),
 }
 _PART_NAMES = {
-    "sea_kernel": "SEA kernel (sea_kernel.advance, compiled; both joints)",
-    "sea": "SEA plants, the Python around it (device torque, checks, books)",
+    "before": "compiled call before mj_step (coupled_tick.before: controls, start velocity)",
     "mj_step": "MuJoCo mj_step",
-    "book_kernel": "energy book kernel (energy_kernel.book, compiled)",
-    "book": "energy book, the Python around it (before / after each mj_step)",
-    "tick": "body tick, the rest (controls, balance, run checks)",
-    "events": "ground-truth events (contact thresholds)",
+    "after": "compiled call after mj_step (coupled_tick.after: book, SEAs, checks, events)",
+    "book_args": "energy book's arguments (EnergyBook.step_args)",
+    "tick": "the tick's own Python (DynamicWearer._tick)",
+    "write": "write() glue (currents, tick loop, time)",
+    "take_back": "the SEA plants' state taken back (on read)",
     "ground_truth": "ground truth (GroundTruth's 64 fields)",
     "sample": "joint and foot sensors, Feedback",
-    "write": "write() glue (currents, tick loop, time)",
+    "read": "read() glue",
 }
 
 
@@ -159,18 +156,16 @@ def _split() -> tuple[dict[str, float], float, int]:
         b = SimBackend()
         b.configure({"seed": 1, "wearer": "dynamic"})
         dyn, timers = b.dynamic, _Timers()
-        timers.wrap(dyn.coupling, "before_substep", "sea")
-        timers.wrap(dyn.coupling, "after_substep", "sea")
-        timers.wrap(dyn.book, "before_step", "book")
-        timers.wrap(dyn.book, "after_step", "book")
-        dyn.sim.mj = _TimedMujoco(dyn.sim.mj, timers)
-        timers.wrap(dyn.sim, "tick", "tick")
-        timers.wrap(dyn, "_mark", "events")
+        timers.wrap(dyn, "_mj_step", "mj_step")
+        timers.wrap(dyn.book, "step_args", "book_args")
+        timers.wrap(dyn, "_tick", "tick")
+        timers.wrap(dyn.coupling, "take_back", "take_back")
         timers.wrap(dyn, "ground_truth", "ground_truth")
         timers.wrap(b, "_sample", "sample")
         write = timers.timed(b.write, "write")
-        # the kernels are called through their modules: timed there, put back after the chunk
-        kernels = ((sea_kernel, "advance", "sea_kernel"), (energy_kernel, "book", "book_kernel"))
+        read = timers.timed(b.read, "read")
+        # the compiled calls are looked up in their module: timed there, put back after
+        kernels = ((coupled_tick, "before", "before"), (coupled_tick, "after", "after"))
         saved = [getattr(module, name) for module, name, _ in kernels]
         for module, name, part in kernels:
             timers.wrap(module, name, part)
@@ -178,7 +173,7 @@ def _split() -> tuple[dict[str, float], float, int]:
             t0 = time.perf_counter()
             for _ in range(TICKS):
                 write(COMMANDS, DT)
-                b.read()
+                read()
             total = time.perf_counter() - t0
         finally:
             for (module, name, _), f in zip(kernels, saved, strict=True):
@@ -209,20 +204,34 @@ def _fast_rtf(wearer: str) -> tuple[float, float, str]:
 
 
 def main() -> None:
-    dynamic = _best(lambda: _backend("dynamic"))
-    prescribed = _best(lambda: _backend("prescribed"))
+    dynamic = _best(lambda: _backend("dynamic", read=False))
+    dynamic_read = _best(lambda: _backend("dynamic", read=True))
+    python_tick = _best(lambda: _backend("dynamic", read=False, compiled=False))
+    prescribed = _best(lambda: _backend("prescribed", read=False))
+    prescribed_read = _best(lambda: _backend("prescribed", read=True))
     bare = _best(_bare)
     verdict = "met" if dynamic <= GOAL_US else "NOT met"
+    stretch = "met" if dynamic <= STRETCH_US else "not met"
     print(
-        f"dynamic wearer write+read: {dynamic:.1f} us/tick (goal <= {GOAL_US:.0f}: {verdict}; "
-        f"stretch {STRETCH_US:.0f})"
+        f"dynamic wearer write(): {dynamic:.1f} us/tick (goal <= {GOAL_US:.0f}: {verdict}; "
+        f"stretch {STRETCH_US:.0f}: {stretch})"
+    )
+    print(f"dynamic wearer write() + read(): {dynamic_read:.1f} us/tick")
+    print(
+        f"dynamic wearer write(), Python tick: {python_tick:.1f} us/tick "
+        f"(compiled tick / Python tick {dynamic / python_tick:.2f})"
     )
     print(
-        f"prescribed wearer write+read: {prescribed:.1f} us/tick (ratio {dynamic / prescribed:.2f})"
+        f"prescribed wearer write(): {prescribed:.1f} us/tick (ratio {dynamic / prescribed:.2f}); "
+        f"write() + read(): {prescribed_read:.1f} us/tick "
+        f"(ratio {dynamic_read / prescribed_read:.2f})"
     )
-    print(f"bare mj_step of the body: {bare:.1f} us (ratio {dynamic / bare:.2f})")
+    print(f"bare mj_step of the body: {bare:.1f} us (write() / mj_step {dynamic / bare:.2f})")
     own, overhead, calls = _split()
-    print(f"dynamic tick by part [us/tick] (best timed chunk; {calls} timed calls per tick):")
+    print(
+        f"dynamic write() + read() by part [us/tick] (best timed chunk; {calls} timed calls "
+        "per tick):"
+    )
     for part, name in _PART_NAMES.items():
         print(f"  {own.get(part, 0.0):6.1f}  {name}")
     print(

@@ -18,7 +18,13 @@ for p in (ROOT / "src" / "exo_pantoe_control", ROOT / "src" / "exo_pantoe_sim"):
     if str(p) not in sys.path:
         sys.path.insert(0, str(p))
 
-KERNELS = ("exo_pantoe_sim.sea_kernel", "exo_pantoe_sim.body.energy_kernel")
+KERNELS = (
+    "exo_pantoe_sim.sea_kernel",
+    "exo_pantoe_sim.body.energy_kernel",
+    "exo_pantoe_sim.body.tick_kernel",
+    "exo_pantoe_sim.body.events_kernel",
+    "exo_pantoe_sim.body.coupled_tick",
+)
 
 
 def main() -> int:

@@ -14,6 +14,7 @@ from exo_pantoe_sim.sensors import DEFAULT_SENSORS
 
 DT = 1e-3
 OPEN = {"ankle": JointCommand(None), "toe": JointCommand(None)}
+J = ("ankle", "toe")
 
 
 def _run(params: dict, ticks: int, commands=OPEN) -> SimBackend:
@@ -56,6 +57,39 @@ def test_read_is_idempotent_and_does_not_advance_time() -> None:
     assert b.read() is first
     b.write(OPEN, DT)
     assert b.read().time == pytest.approx(11 * DT)
+
+
+@pytest.mark.parametrize("wearer", ["prescribed", "dynamic"])
+def test_read_samples_the_sensors_so_an_unread_write_draws_no_noise(wearer: str) -> None:
+    drive = {"ankle": JointCommand(1.5), "toe": JointCommand(0.2)}
+    every, skipping = SimBackend(), SimBackend()
+    for b in (every, skipping):
+        b.configure({"seed": 4, "wearer": wearer})
+    start = skipping.read()  # configure's sample
+    readings, noise = [], []  # `every`'s readings and each one's current-sensor noise
+    for _ in range(2):
+        every.write(drive, DT)
+        readings.append(every.read())
+        noise.append(
+            {n: readings[-1].joints[n].motor_current - every.plant(n).last_mean_current for n in J}
+        )
+    skipping.write(drive, DT)
+    skipping.write(drive, DT)  # no read between: no sample, no noise drawn
+    late = skipping.read()
+    assert late.time == readings[1].time == pytest.approx(2 * DT)
+    # the same physics (sampling does not touch it) ...
+    assert late.joints["ankle"].encoder_counts == readings[1].joints["ankle"].encoder_counts
+    assert late.ground_truth == readings[1].ground_truth
+    for name in J:
+        # ... the noise of the first draw (what `every` drew at its first read), not the second
+        late_noise = late.joints[name].motor_current - skipping.plant(name).last_mean_current
+        assert late_noise == pytest.approx(noise[0][name], abs=1e-12), name
+        assert abs(late_noise - noise[1][name]) > 1e-6, name
+        # ... and the encoder's velocity over both writes since the last read
+        counts = late.joints[name].encoder_counts - start.joints[name].encoder_counts
+        rad = counts * 2.0 * math.pi / skipping.device.joint(name).counts_per_rev
+        assert late.joints[name].motor_velocity == pytest.approx(rad / (2 * DT), rel=1e-12)
+    assert late.joints["ankle"].encoder_counts != start.joints["ankle"].encoder_counts
 
 
 def test_raw_readings_carry_the_sensor_offsets() -> None:

@@ -2,9 +2,12 @@
 
 `configure(params)` takes a flat mapping (keys below, as the HAL passes them without its
 `sim.` prefix) and validates everything before it builds anything: a bad value raises
-BackendError naming the field and its allowed range. `read()` returns the feedback sampled at
-the end of the last write (so reading twice gives the same readings and never advances time);
-`write(commands, dt)` holds the set-points for dt seconds of physics and samples the sensors.
+BackendError naming the field and its allowed range. `write(commands, dt)` holds the
+set-points for dt seconds of physics; `read()` samples the sensors and the ground truth at its
+first call after a write, as a driver's read does (ros2_control's read -> update -> write):
+reading twice gives the same readings and never advances time, and a write that nobody reads
+draws no sensor noise (the encoder's velocity is then the count difference over all the
+writes since the last read).
 
 Per write: the wearer's state at the start of the interval gives each joint a linear impedance
 (`JointLoad`: stiffness, damping, intended angle and velocity, inertia x intended acceleration,
@@ -133,11 +136,12 @@ class SimBackend:
     name = "sim"
 
     def __init__(self) -> None:
+        self.dynamic: Any = None  # dynamic_wearer.DynamicWearer with `wearer: dynamic`
         self._configured = False
         self._closed = False
         self.time = 0.0
         self.device: DeviceDescription = DEVICE
-        self.plants: dict[str, SeaPlant] = {}
+        self._plants: dict[str, SeaPlant] = {}
         self.values: dict[str, Any] = {}
 
     # ---- Backend protocol -------------------------------------------------------------------
@@ -172,7 +176,7 @@ class SimBackend:
         self.foot_sensors = FootSensorModel(foot_params, seed + 1)
         self.rigid_plate = bool(values["rigid_plate"])
         self.free_limb = bool(values["free_limb"])
-        self.dynamic: Any = None
+        self.dynamic = None
         if values["wearer"] == "dynamic":
             from exo_pantoe_sim.dynamic_wearer import DynamicWearer  # MuJoCo only when asked
 
@@ -180,7 +184,7 @@ class SimBackend:
         self.time = 0.0
         state = self.wearer.state(0.0)
         self._state = state
-        self.plants = {}
+        self._plants = {}
         self.sensors: dict[str, JointSensors] = {}
         self.inertia: dict[str, float] = {}
         self._stiffness = {
@@ -191,7 +195,7 @@ class SimBackend:
         for n, name in enumerate(JOINTS):
             joint = device.joint(name)
             if self.dynamic is not None:
-                self.plants[name] = self.dynamic.plants[name]
+                self._plants[name] = self.dynamic.plants[name]
                 self.sensors[name] = self._joint_sensors(name, joint, values, seed + 101 + n)
                 continue
             inertia = wearer_params.limb_inertia(name) + float(values[f"{name}_device_inertia"])
@@ -211,13 +215,14 @@ class SimBackend:
             plant.reset(start)
             if not self.free_limb and not locked:
                 plant.joint_velocity = self._intended(name, state)[1]
-            self.plants[name] = plant
+            self._plants[name] = plant
             self.sensors[name] = self._joint_sensors(name, joint, values, seed + 101 + n)
         self._substep_dt = 0.0
         if self.dynamic is None:
             self._choose_substeps(1e-3)
         self._configured = True
         self._closed = False
+        self._unsampled_dt: float | None = None  # s written since the last sample, None: read
         self._sample(None)
 
     @staticmethod
@@ -236,7 +241,7 @@ class SimBackend:
     def _choose_substeps(self, dt: float) -> None:
         """Substeps for this write interval (fixed by `substeps`, else from the plant's
         frequency bound); redone only when dt changes."""
-        for name, plant in self.plants.items():
+        for name, plant in self._plants.items():
             if self.values["substeps"]:
                 plant.substeps = int(self.values["substeps"])
             else:
@@ -245,16 +250,18 @@ class SimBackend:
 
     def read(self) -> Feedback:
         self._require()
+        if self._unsampled_dt is not None:
+            self._sample(self._unsampled_dt)
+            self._unsampled_dt = None
         return self._feedback
 
     def write(self, commands: Mapping[str, JointCommand], dt: float) -> None:
         self._require()
         check_dt(dt)
         if self.dynamic is not None:
-            currents = {n: (None if (c := commands.get(n)) is None else c.current) for n in JOINTS}
-            self.dynamic.step(currents, dt)
+            self.dynamic.step_commands(commands, dt)
             self.time += dt
-            self._sample(dt)
+            self._unsampled_dt = dt if self._unsampled_dt is None else self._unsampled_dt + dt
             return
         if dt != self._substep_dt:
             self._choose_substeps(dt)
@@ -262,10 +269,10 @@ class SimBackend:
         for name in JOINTS:
             cmd = commands.get(name)
             current = None if cmd is None else cmd.current
-            self.plants[name].step(current, dt, self._load(name, state))
+            self._plants[name].step(current, dt, self._load(name, state))
         self.time += dt
         self._state = self.wearer.state(self.time)
-        self._sample(dt)
+        self._unsampled_dt = dt if self._unsampled_dt is None else self._unsampled_dt + dt
 
     def close(self) -> None:
         """Open circuit. Idempotent; a closed backend can be configured again."""
@@ -301,8 +308,17 @@ class SimBackend:
             self.inertia[name] * acceleration,
         )
 
+    @property
+    def plants(self) -> dict[str, SeaPlant]:
+        """The SEA plant per joint, up to date (the dynamic wearer's take their state from
+        its compiled tick when read)."""
+        if self.dynamic is not None:
+            self.dynamic.coupling.take_back()
+        return self._plants
+
     def _sample(self, dt: float | None) -> None:
-        joints = {name: self.sensors[name].sample(self.plants[name], dt) for name in JOINTS}
+        plants = self.plants
+        joints = {name: self.sensors[name].sample(plants[name], dt) for name in JOINTS}
         if self.dynamic is not None:
             foot_loads = self.dynamic.region_loads()
             ended = self.dynamic.ended
@@ -316,8 +332,8 @@ class SimBackend:
             return
         s = self._state
         foot: FootReading = self.foot_sensors.measure(s)
-        ankle = self.plants["ankle"]
-        toe = self.plants["toe"]
+        ankle = plants["ankle"]
+        toe = plants["toe"]
         ankle_wearer = toe_wearer = 0.0
         if not self.free_limb:
             torque = self.wearer.joint_torque

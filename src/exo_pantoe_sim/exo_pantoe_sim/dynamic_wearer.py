@@ -27,8 +27,8 @@ import numpy as np
 
 from exo_pantoe_control.device import DeviceDescription
 from exo_pantoe_control.hardware.backend import BackendError, GroundTruth
+from exo_pantoe_sim.body import coupled_tick, events_kernel, reference
 from exo_pantoe_sim.body import params as body_params
-from exo_pantoe_sim.body import reference
 from exo_pantoe_sim.body.coupling import DeviceCoupling, external_plants
 from exo_pantoe_sim.body.energy import EnergyBook
 from exo_pantoe_sim.body.errors import BodyError, RunEndedError
@@ -127,9 +127,9 @@ class DynamicWearer:
         self._ankle_k = names.index("ankle")
         self._toe_k = names.index("toe") if "toe" in names else -1
         self._gt_order = _field_order([_WORK_FIELDS[n] for n in self.book.names])
-        self.plants: dict[str, SeaPlant] = dict(plants)
+        self._plants: dict[str, SeaPlant] = dict(plants)
         if self.locked_toe is not None:
-            self.plants["toe"] = self.locked_toe
+            self._plants["toe"] = self.locked_toe
         self.tick = float(p["tick"])
         self.weight = float(p["body_mass"]) * float(p["gravity"])
         self.events = GroundTruthEvents(self.weight)
@@ -139,12 +139,27 @@ class DynamicWearer:
         self._sole = s.grf["r"]
         self._tau = s.tau
         self._per_tick_reads(s)
+        # False: the tick as sim.tick() and _mark (the reference the compiled one is tested on)
+        self.compiled_tick = True
         self._pending = 0.0  # s of a write not yet stepped (dt not a multiple of the tick)
         self.ended = ""  # why the body stopped (a fall or an instability), once it has
         self._strides = -1
         self._event = 0
         self._phase = 0
         self._sens = self.sim.data.sensordata
+        # coupled_tick.after's arguments after the step's own (the body walks one gait: its
+        # check arguments are never repacked by a retarget)
+        self._after_fixed = (
+            *self.book.kernel_head,
+            self.book.scratch,
+            *self.coupling.kernel_args,
+            *self.sim.check_args,
+            self.events.state,
+            self.events.params,
+            *self._mark_cols,
+        )
+        self._start_velocity = self.book.start_velocity
+        self._mj_step = self.sim.mj.mj_step
         self._mark(0.0)
         self._event_in_write = self._event
         self._event_time_in_write = self._event_time
@@ -156,7 +171,19 @@ class DynamicWearer:
         as a latched fault in the feedback, the body not stepped again)."""
         # what set_currents({n: currents.get(n) for n in names}) holds, without its key check
         # (every key is a coupled joint's by construction)
-        self.coupling.currents = [currents.get(n) for n in self._coupled]
+        self.coupling.hold([currents.get(n) for n in self._coupled])
+        return self._step(dt, currents.get("toe"))
+
+    def step_commands(self, commands: Mapping[str, Any], dt: float) -> int:
+        """`step` with the current of each JointCommand (hardware.backend; a joint without
+        one is open circuit), as the backend's write() hands them over."""
+        held = [None if (c := commands.get(n)) is None else c.current for n in self._coupled]
+        self.coupling.hold(held)
+        toe = commands.get("toe") if self.locked_toe is not None else None
+        return self._step(dt, None if toe is None else toe.current)
+
+    def _step(self, dt: float, locked_toe_current: float | None) -> int:
+        """`step` after the coupled currents are held."""
         self._pending += dt
         n = int(self._pending / self.tick + 1e-9)
         self._pending -= n * self.tick
@@ -166,7 +193,11 @@ class DynamicWearer:
             if self.ended:
                 break  # the body fell: it is not stepped again (its fault stays reported)
             try:
-                self.sim.tick()
+                if self.compiled_tick:
+                    self._tick()
+                else:
+                    self.sim.tick()
+                    self._mark(float(self.sim.data.time))
             except RunEndedError as exc:
                 # Reported as a latched fault in the feedback (the HAL latches it on every
                 # joint and the run ends saying why), not raised: the HAL still has to write
@@ -174,8 +205,7 @@ class DynamicWearer:
                 self.ended = f"the body's run ended: {exc}"
                 break
             if self.locked_toe is not None:
-                self.locked_toe.step(currents.get("toe"), self.tick, FREE_LIMB)
-            self._mark(float(self.sim.data.time))
+                self.locked_toe.step(locked_toe_current, self.tick, FREE_LIMB)
             if self._event:
                 self._event_in_write = self._event  # several in one write: the latest
                 self._event_time_in_write = self._event_time
@@ -187,7 +217,8 @@ class DynamicWearer:
         than the whole pick; bench/dynamic_wearer.py)."""
         sim = self.sim
         heel, fore, toe = self._regions
-        self._mark_pick = itemgetter(heel, fore, *self._sole)
+        self._mark_cols = (heel, fore, *self._sole)
+        self._mark_pick = itemgetter(*self._mark_cols)
         self._region_pick = itemgetter(heel, fore, toe)
         # WEARER_JOINTS columns of qpos / qvel / sensordata; a welded toe picks the 0.0
         # appended after the array's own values
@@ -215,16 +246,57 @@ class DynamicWearer:
         self._intended = g.q[:, [_ANKLE, _TOE]].tolist()  # per phase index: ankle, toe [rad]
         self._demand = self.demand.tolist()
 
+    def _tick(self) -> None:
+        """`sim.tick()` (the coupling and the book attached) and `_mark` at its end, as two
+        compiled calls around each mj_step (body/coupled_tick.py: the same kernels in the
+        same order, the same bits). Written for cost (bench/dynamic_wearer.py): each Python
+        step here costs about as much as a kernel's arithmetic."""
+        sim = self.sim
+        coupled_tick.before(*sim.controls_args(), self._start_velocity)
+        step_rows, fixed = self.book.step_rows, self._after_fixed
+        m, d, last = sim.model, sim.data, sim.substeps - 1
+        event = 0
+        for k in range(last + 1):
+            self._mj_step(m, d)
+            event = coupled_tick.after(k == last, d.time, *step_rows(), *fixed)
+        sim.tick_count += 1
+        self.coupling.rows_ahead = True  # the plants take their rows when next read (`plants`)
+        if event == 0:  # events_kernel.NONE: the common tick
+            self._event = 0
+        elif event == coupled_tick.RUN_CHECK_TRIPPED:
+            sim.raise_ended()
+        else:
+            self._marked(event, d.time)
+
     def _mark(self, t: float) -> None:
-        heel, fore, s0, s1 = self._mark_pick(self._sens.tolist())
-        marked = self.events.update(t, max(heel, 0.0), max(fore, 0.0), max(s0 + s1, 0.0))
-        self._event = int(marked.event)
-        self._event_time = float(marked.event_time)
-        self._phase = int(marked.phase)
-        if marked.event == 1:  # HS
+        """Mark the events of the contact now, at time t [s]."""
+        events = self.events
+        self._marked(
+            events_kernel.update_sensed(
+                events.state, events.params, t, self._sens, *self._mark_cols
+            ),
+            t,
+        )
+
+    def _marked(self, event: int, t: float) -> None:
+        """Take the marker's answer at time t (events_kernel.update_sensed's)."""
+        if event < 0:  # cold path: name the value
+            heel, fore, s0, s1 = self._mark_pick(self._sens.tolist())
+            self.events.refuse(event, t, {"heel": heel, "forefoot": fore, "total": s0 + s1})
+        state = self.events.state
+        self._event = event
+        self._event_time = state.item(events_kernel.S_EVENT_TIME)
+        self._phase = int(state.item(events_kernel.S_PHASE))
+        if event == events_kernel.HS:
             self._strides += 1
 
     # ---- sensing -------------------------------------------------------------------------
+    @property
+    def plants(self) -> dict[str, SeaPlant]:
+        """The SEA plant per device joint (a welded toe's own), up to date."""
+        self.coupling.take_back()
+        return self._plants
+
     def region_loads(self) -> tuple[float, float, float]:
         """True normal force of the exo foot's heel, forefoot and toe regions [N]."""
         heel, fore, toe = self._region_pick(self._sens.tolist())
@@ -232,7 +304,7 @@ class DynamicWearer:
 
     def locked_toe_torque(self) -> float:
         """The welded toe's SEA torque [N m] (its plant is not coupled to the body)."""
-        return self.plants["toe"].device_torque()
+        return self._plants["toe"].device_torque()
 
     def ground_truth(self) -> GroundTruth:
         """This tick's truth (SimGroundTruth's fields; a welded toe reads 0 torque and work).
@@ -253,7 +325,7 @@ class DynamicWearer:
         q, qd, tau = self._q_pick(qpos), self._qd_pick(qvel), self._tau_pick(sens)
         feet = self.foot_forces.read(d, sens)
         book = self.book
-        coupled = self.coupling.torques
+        coupled = self.coupling.torques.tolist()
         toe_device = coupled[self._toe_k] if self._toe_k >= 0 else self.locked_toe_torque()
         intended = self._intended[k]
         body = self._body_pick

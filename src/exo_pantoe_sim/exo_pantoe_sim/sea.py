@@ -48,6 +48,7 @@ rotor's reflected inertia is in this plant only.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -55,6 +56,7 @@ from exo_pantoe_control.device import AnkleGuideBar, JointDescription, ToeLever
 from exo_pantoe_sim import sea_kernel
 from exo_pantoe_sim.sea_energy import ZERO_ENERGY, EnergyTerms
 from exo_pantoe_sim.sea_errors import PlantError
+from exo_pantoe_sim.sea_kernel import Params
 
 TWO_PI = 2.0 * math.pi
 __all__ = [
@@ -327,9 +329,6 @@ class SeaPlant:
     ) -> tuple[Any, ...]:
         """The arguments of `sea_kernel.advance` for a write of dt from this state (what
         `step` / `step_external` pass it; bench/plant.py times the kernel with them)."""
-        if dt != self._thermal_decay_dt:
-            self._thermal_decay = math.exp(-dt / self._tau_th)
-            self._thermal_decay_dt = dt
         dwm, dwj = self._dw
         return (
             self._params,
@@ -348,9 +347,48 @@ class SeaPlant:
             dwj,
             *external,
             self.winding_temperature,
-            self._thermal_decay,
+            self.thermal_decay(dt),
             self.work_in_transit,
         )
+
+    def thermal_decay(self, dt: float) -> float:
+        """exp(-dt / tau_thermal) of the winding model, remembered for the last dt."""
+        if dt != self._thermal_decay_dt:
+            self._thermal_decay = math.exp(-dt / self._tau_th)
+            self._thermal_decay_dt = dt
+        return self._thermal_decay
+
+    @property
+    def kernel_params(self) -> Params:
+        """The packed parameters `sea_kernel.advance` takes (sea_kernel.NAMES; read-only)."""
+        return self._params
+
+    def kernel_state(self) -> list[float]:
+        """The state and last outputs in the order `sea_kernel.advance` returns them (what
+        `take` reads back): a coupling that calls the kernel itself starts from this."""
+        dwm, dwj = self._dw
+        x, dx_dth, dx_dnut = self._partials(self.joint_angle, self.motor_angle)
+        return [
+            self.motor_angle,
+            self.motor_velocity,
+            self.joint_angle,
+            self.joint_velocity,
+            self.current,
+            dwm,
+            dwj,
+            x,
+            dx_dth,
+            dx_dnut,
+            self._partials_tau,
+            self.last_motor_voltage,
+            self.last_bus_current,
+            self.last_mean_current,
+            self.last_load_torque,
+            self.last_device_torque,
+            self.winding_temperature,
+            self.work_in_transit,
+            *self.last_energy,
+        ]
 
     def _advance(
         self,
@@ -361,7 +399,11 @@ class SeaPlant:
     ) -> None:
         """Integrate over dt (sea_kernel.advance); with an external joint, to `external` =
         (joint angle, joint velocity, applied torque). Sets the state and the write's outputs."""
-        out = sea_kernel.advance(*self.kernel_arguments(current, dt, load, external))
+        self.take(sea_kernel.advance(*self.kernel_arguments(current, dt, load, external)))
+
+    def take(self, out: Sequence[float]) -> None:
+        """Set the state and the write's outputs from what `sea_kernel.advance` returned (a
+        coupling that calls the kernel itself hands its result back here)."""
         (
             qm,
             self.motor_velocity,

@@ -470,3 +470,84 @@ def advance(  # noqa: PLR0917
         coupling,
         d_transit,
     )
+
+
+# ---- several external-joint plants, one MuJoCo substep (body/coupling.py) ---------------------
+# `state` rows hold what `advance` returned last (its 29 values, in its order); `inputs` rows
+# what a coupled write holds; `books` rows the running sums the coupling keeps.
+N_STATE = 29
+S_QM, S_WM, S_QJ, S_WJ, S_I, S_DWM, S_DWJ = range(7)
+S_TAU, S_TEMPERATURE, S_TRANSIT = 10, 16, 17
+S_BATTERY, S_JOINT_WORK, S_COUPLING = 18, 23, 27  # EnergyTerms.battery, .joint_work, .coupling
+U_CURRENT, U_ENABLED, U_SUBSTEPS, U_ITERATIONS, U_DECAY = range(5)
+N_INPUTS = 5
+B_WORK, B_ABS_WORK, B_COUPLING, B_BATTERY = range(4)
+N_BOOKS = 4
+
+_F2 = "float64[:, ::1]"
+_STEP_COUPLED = (
+    f"void({_F2}, {_F2}, {_F2}, float64[::1], {_F2}, float64[::1], float64[::1], float64[::1], "
+    "int64[::1], int64[::1], float64)"
+)
+
+
+@njit(_STEP_COUPLED, cache=True)
+def step_coupled(  # noqa: PLR0917
+    params: npt.NDArray[np.float64],
+    state: npt.NDArray[np.float64],
+    inputs: npt.NDArray[np.float64],
+    torques: npt.NDArray[np.float64],
+    books: npt.NDArray[np.float64],
+    qpos: npt.NDArray[np.float64],
+    qvel: npt.NDArray[np.float64],
+    qfrc_applied: npt.NDArray[np.float64],
+    qadr: npt.NDArray[np.int64],
+    dadr: npt.NDArray[np.int64],
+    h: float,
+) -> None:
+    """Advance plant k (row k of params, state, inputs, books) over a substep h in which its
+    joint went to (qpos[qadr[k]], qvel[dadr[k]]) under the torque in qfrc_applied[dadr[k]]
+    (kept as torques[k]): `advance` with no joint load, as `SeaPlant.step_external`; book the
+    device work, its absolute value, the coupling term and the battery energy
+    (body/coupling.py's DeviceBooks, in that order); and put the spring's torque at the end
+    state into qfrc_applied[dadr[k]], the next substep's kick."""
+    for k in range(state.shape[0]):
+        s = state[k]
+        u = inputs[k]
+        d = dadr[k]
+        torques[k] = qfrc_applied[d]
+        out = advance(
+            params[k],
+            u[U_CURRENT],
+            u[U_ENABLED] != 0.0,
+            h,
+            int(u[U_SUBSTEPS]),
+            int(u[U_ITERATIONS]),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            s[S_QM],
+            s[S_WM],
+            s[S_QJ],
+            s[S_WJ],
+            s[S_I],
+            s[S_DWM],
+            s[S_DWJ],
+            qpos[qadr[k]],
+            qvel[d],
+            torques[k],
+            s[S_TEMPERATURE],
+            u[U_DECAY],
+            s[S_TRANSIT],
+        )
+        for i in range(N_STATE):
+            s[i] = out[i]
+        w = out[S_JOINT_WORK]
+        b = books[k]
+        b[B_WORK] += w
+        b[B_ABS_WORK] += w if w > 0.0 else -w
+        b[B_COUPLING] += out[S_COUPLING]
+        b[B_BATTERY] += out[S_BATTERY]
+        qfrc_applied[d] = out[S_TAU]

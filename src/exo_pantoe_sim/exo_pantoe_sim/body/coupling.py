@@ -2,15 +2,21 @@
 
 Per MuJoCo substep h (`BodySim.tick` calls `before_substep` / `after_substep` around each
 mj_step; a model of its own steps with `substep`):
-1. each SEA gives its spring's torque at the substep's start (`SeaPlant.device_torque`: MuJoCo's
-   semi-implicit Euler applies it as a kick there; see sea.py), into `qfrc_applied` of its joint;
+1. each SEA's spring torque at the substep's start (`SeaPlant.device_torque`: MuJoCo's
+   semi-implicit Euler applies it as a kick there; see sea.py) is in `qfrc_applied` of its
+   joint: put there at the end of the substep before (step 3) or by `sync`;
 2. MuJoCo steps (the joint's inertia, limits, contact and wearer torque are MuJoCo's only);
 3. each SEA integrates rotor, screw and electrics over the joint's realised motion
-   (`SeaPlant.step_external`) and books the device work and the coupling mismatch.
+   (`SeaPlant.step_external`'s arithmetic), books the device work and the coupling mismatch,
+   and puts its torque at the end state into `qfrc_applied` (step 1 of the next substep).
 The current set-points are held over a tick (`set_currents`). Running books per device joint
 (`books`): device work at the joint, its absolute value, the coupling term and the battery
-energy, summed substep by substep as plain floats (the per-substep EnergyTerms are each plant's
-`last_energy`).
+energy, summed substep by substep (the per-substep EnergyTerms are each plant's `last_energy`).
+
+Step 3 is one compiled call for all plants (`sea_kernel.step_coupled`, the same `advance` that
+`SeaPlant.step_external` calls, with the same arguments: the same bits), on state rows the
+coupling keeps; each plant takes its row back after it (`SeaPlant.take`), so a plant always
+reads as if it had been stepped itself.
 
 The SEA's state is not part of MuJoCo's (`BodySim.get_state` does not save it): a restored body
 needs `sync()` and starts its SEAs from rest.
@@ -22,7 +28,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from exo_pantoe_control.device import DEVICE, DeviceDescription
+from exo_pantoe_sim import sea_kernel
 from exo_pantoe_sim.sea import PlantOptions, SeaPlant
 from exo_pantoe_sim.sea_errors import PlantError
 
@@ -72,10 +81,11 @@ class DeviceCoupling:
         self.data = data
         self.h = float(model.opt.timestep)
         self.names = tuple(plants)
-        self.plants = [plants[n] for n in self.names]
+        self._plants = [plants[n] for n in self.names]
+        self.rows_ahead = False  # the state rows are newer than the plants (take_back)
         qadr: list[int] = []
         dadr: list[int] = []
-        for name, plant in zip(self.names, self.plants, strict=True):
+        for name, plant in zip(self.names, self._plants, strict=True):
             if not plant.options.external_joint:
                 raise PlantError(f"{name}: the coupled plant needs PlantOptions.external_joint")
             if name not in joints:
@@ -89,63 +99,118 @@ class DeviceCoupling:
             dadr.append(int(model.jnt_dofadr[jid]))
         self.qadr = qadr
         self.dadr = dadr
-        self.currents: list[float | None] = [None] * len(self.plants)
-        self.torques = [0.0] * len(self.plants)  # applied over the last substep [N m]
-        self.books = {n: DeviceBooks() for n in self.names}
-        self._books = [self.books[n] for n in self.names]
-        self._slots = list(zip(self.plants, qadr, dadr, strict=True))
+        n = len(self._plants)
+        # sea_kernel.step_coupled's rows, one per plant
+        self._params = np.ascontiguousarray(np.stack([p.kernel_params for p in self._plants]))
+        self._qpos, self._qvel, self._qfrc = data.qpos, data.qvel, data.qfrc_applied
+        self._state = np.zeros((n, sea_kernel.N_STATE))
+        self._inputs = np.zeros((n, sea_kernel.N_INPUTS))
+        self._books = np.zeros((n, sea_kernel.N_BOOKS))
+        self._qadr = np.array(qadr, dtype=np.int64)
+        self._dadr = np.array(dadr, dtype=np.int64)
+        self.torques = np.zeros(n)  # applied over the last substep [N m]
+        self._slots = list(zip(self._plants, qadr, dadr, strict=True))
+        # sea_kernel.step_coupled's arguments (all fixed for the run)
+        self.kernel_args = (
+            self._params,
+            self._state,
+            self._inputs,
+            self.torques,
+            self._books,
+            self._qpos,
+            self._qvel,
+            self._qfrc,
+            self._qadr,
+            self._dadr,
+            self.h,
+        )
         self.choose_substeps()
         self.sync()
+
+    @property
+    def books(self) -> dict[str, DeviceBooks]:
+        """The running books per device joint (a snapshot)."""
+        return {
+            n: DeviceBooks(*row) for n, row in zip(self.names, self._books.tolist(), strict=True)
+        }
+
+    @property
+    def currents(self) -> list[float | None]:
+        """The current set-points held [A] (None = open circuit), in `names` order."""
+        return [
+            c if on else None
+            for c, on in self._inputs[:, [sea_kernel.U_CURRENT, sea_kernel.U_ENABLED]].tolist()
+        ]
 
     def choose_substeps(self, omega_h: float = 0.5) -> None:
         """Each SEA's own substeps per MuJoCo substep: the rotor against its spring and end
         stops (the joint's frequencies are MuJoCo's)."""
-        for plant in self.plants:
+        for k, plant in enumerate(self._plants):
             plant.choose_substeps(self.h, 0.0, omega_h)
+            self._inputs[k, sea_kernel.U_SUBSTEPS] = plant.substeps
+            self._inputs[k, sea_kernel.U_ITERATIONS] = plant.iterations
+            self._inputs[k, sea_kernel.U_DECAY] = plant.thermal_decay(self.h)
 
     def sync(self, motor_angles: Mapping[str, float] | None = None) -> None:
         """Put each SEA at the body's joint angle and velocity, rotor at rest where the spring
-        is relaxed (or at `motor_angles`), and clear the applied torques."""
-        qpos, qvel, qfrc = self.data.qpos, self.data.qvel, self.data.qfrc_applied
-        for n, (plant, a, d) in zip(self.names, self._slots, strict=True):
+        is relaxed (or at `motor_angles`), its torque there into qfrc_applied (the next
+        substep's), and clear the torques applied over the last substep (none yet)."""
+        qpos, qvel, qfrc = self._qpos, self._qvel, self._qfrc
+        for k, (n, (plant, a, d)) in enumerate(zip(self.names, self._slots, strict=True)):
             plant.reset(qpos.item(a), None if motor_angles is None else motor_angles[n])
             plant.joint_velocity = qvel.item(d)
-            qfrc[d] = 0.0
-        self.torques = [0.0] * len(self.plants)
+            self._state[k] = plant.kernel_state()
+            qfrc[d] = plant.device_torque()
+        self.rows_ahead = False
+        self.torques[:] = 0.0
 
     def set_currents(self, currents: Mapping[str, float | None]) -> None:
         """Current set-points [A] (None = open circuit), held until the next call."""
         unknown = sorted(set(currents) - set(self.names))
         if unknown:
             raise PlantError(f"set_currents: unknown joint(s) {unknown}; known: {self.names}")
-        self.currents = [currents.get(n) for n in self.names]
+        self.hold([currents.get(n) for n in self.names])
+
+    def hold(self, currents: list[float | None]) -> None:
+        """`set_currents` by position (`names` order), without its key check."""
+        u = self._inputs
+        for k, c in enumerate(currents):
+            if c is None:
+                u[k, sea_kernel.U_CURRENT] = 0.0
+                u[k, sea_kernel.U_ENABLED] = 0.0
+            else:
+                u[k, sea_kernel.U_CURRENT] = c
+                u[k, sea_kernel.U_ENABLED] = 1.0
 
     def clear_books(self) -> None:
-        for b in self._books:
-            b.work = b.abs_work = b.coupling = b.battery = 0.0
+        self._books[:] = 0.0
 
     # ---- per substep ----------------------------------------------------------------------
     def before_substep(self) -> None:
-        qfrc = self.data.qfrc_applied
-        torques = self.torques
-        for k, (plant, _, d) in enumerate(self._slots):
-            tau = plant.device_torque()
-            torques[k] = tau
-            qfrc[d] = tau
+        """Nothing: this substep's torques are in qfrc_applied already (the last
+        `after_substep` or `sync` put them there)."""
 
     def after_substep(self) -> None:
-        qpos, qvel = self.data.qpos, self.data.qvel
-        h = self.h
-        currents, torques, books = self.currents, self.torques, self._books
-        for k, (plant, a, d) in enumerate(self._slots):
-            plant.step_external(currents[k], h, qpos.item(a), qvel.item(d), torques[k])
-            e = plant.last_energy
-            b = books[k]
-            w = e.joint_work
-            b.work += w
-            b.abs_work += w if w > 0.0 else -w
-            b.coupling += e.coupling
-            b.battery += e.battery
+        sea_kernel.step_coupled(*self.kernel_args)
+        self.rows_ahead = True
+        self.take_back()
+
+    @property
+    def plants(self) -> list[SeaPlant]:
+        """The plants, in `names` order, up to date (`take_back`)."""
+        self.take_back()
+        return self._plants
+
+    def take_back(self) -> None:
+        """Each plant takes its state row back if the rows are ahead: a caller that runs
+        `sea_kernel.step_coupled` on `kernel_args` itself (DynamicWearer, body/coupled_tick.py)
+        sets `rows_ahead` and leaves this to whoever reads a plant next, as the dynamic
+        wearer's `plants` and the backend do (a plant's Python state is a tenth of a tick's
+        cost; bench/dynamic_wearer.py)."""
+        if self.rows_ahead:
+            for plant, row in zip(self._plants, self._state.tolist(), strict=True):
+                plant.take(row)
+            self.rows_ahead = False
 
     def substep(self) -> None:
         """One MuJoCo substep of a model stepped without BodySim."""

@@ -31,7 +31,7 @@ one (the integrals would mix two runs).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -123,6 +123,27 @@ class EnergyBook:
         self._subtree_vel = mj.mj_subtreeVel
         self._no_rows = np.zeros(0)  # the efc arrays' stand-in when no row is read
         self.steps = 0
+        # energy_kernel.book's arguments before the efc arrays, and after them (fixed)
+        self.scratch = self._scratch
+        self.kernel_head = (
+            self._acc,
+            self._v0,
+            self._qvel,
+            self._scale,
+            self._booking_mid,
+            self._qderiv,
+            self._ddiag,
+            self._damp,
+            self._passive,
+            self._qfrc_act,
+            self._qfrc_passive,
+            self._qfrc_spring,
+            self._qfrc_app,
+            self._dev,
+            self._adof,
+            self._i_act,
+            self._qfrc_con,
+        )
 
     @property
     def settled_work(self) -> Array:
@@ -144,6 +165,11 @@ class EnergyBook:
         """E - h/2 dPE/dt at the same instant [J] (see shadow_residual)."""
         return self.energy - 0.5 * self._h * self._potential_rate()
 
+    @property
+    def start_velocity(self) -> Array:
+        """The velocities at the start of the step being booked (the array itself)."""
+        return self._v0
+
     def before_step(self) -> None:
         np.copyto(self._v0, self._qvel)
 
@@ -151,46 +177,31 @@ class EnergyBook:
         """Book the step just taken (forces at its start, velocities across it):
         energy_kernel.book, the energies read only when asked for (data holds them until the
         next step)."""
+        energy_kernel.book(*self.step_args())
+
+    def step_args(self) -> tuple[Any, ...]:
+        """`energy_kernel.book`'s arguments for the step just taken, counted as booked."""
+        return (*self.kernel_head, *self.step_rows(), self.scratch)
+
+    def step_rows(self) -> tuple[Array, Array, int, int, int]:
+        """The arguments of `energy_kernel.book` that change from step to step (efc_force,
+        efc_j, nl, nefc, split_rows; between `kernel_head` and `scratch`) for the step just
+        taken, counted as booked (body/coupled_tick.py books with these)."""
         d = self._d
         if self.energy0 is None:
             self.energy0, self.shadow0 = self.energy, self.shadow
         nl = d.nl  # MuJoCo's row order: equality, friction (none: __init__), limits, contacts
         nefc = d.nefc
         split_rows = self._rows_per_contact if self._split else 0
+        self.steps += 1
         if nl or split_rows:
             if split_rows and (nefc - nl) % split_rows:
                 raise BodyError(
                     f"energy book: {nefc - nl} contact rows, not a multiple of {split_rows}"
                 )
-            efc_force, efc_j = d.efc_force, d.efc_J  # in the arena: views valid for this step
-        else:
-            efc_force = efc_j = self._no_rows
-        energy_kernel.book(
-            self._acc,
-            self._v0,
-            self._qvel,
-            self._scale,
-            self._booking_mid,
-            self._qderiv,
-            self._ddiag,
-            self._damp,
-            self._passive,
-            self._qfrc_act,
-            self._qfrc_passive,
-            self._qfrc_spring,
-            self._qfrc_app,
-            self._dev,
-            self._adof,
-            self._i_act,
-            self._qfrc_con,
-            efc_force,
-            efc_j,
-            nl,
-            nefc,
-            split_rows,
-            self._scratch,
-        )
-        self.steps += 1
+            # in the arena: views valid for this step
+            return d.efc_force, d.efc_J, nl, nefc, split_rows
+        return self._no_rows, self._no_rows, nl, nefc, split_rows
 
     def _potential_rate(self) -> float:
         """dPE/dt at the last step's start [W]: gravity on the total momentum, and the springs."""

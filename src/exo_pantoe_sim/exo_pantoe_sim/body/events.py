@@ -10,15 +10,20 @@ true time in `event_time`. A foot that unloads before push-off bounces (no TO); 
 off for a swing starts a new stride at its next contact. Thresholds have hysteresis (on above
 `on`, off below `off`) so a contact that chatters in one tick does not mark an event twice.
 
-Pure: forces in [N], time in [s], one `update` per tick, no clock of its own.
+Pure: forces in [N], time in [s], one `update` per tick, no clock of its own. The update is
+compiled (events_kernel.py).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NoReturn
+
+import numpy as np
 
 from exo_pantoe_control.gait_phase.events import PHASE_AFTER, Event, Phase
+from exo_pantoe_sim.body import events_kernel
 from exo_pantoe_sim.body.errors import BodyError
 
 CONTACT_ON = 20.0  # N: as validation.CONTACT_THRESHOLD, the foot is in stance above this
@@ -63,93 +68,63 @@ class Marked:
 
 
 class GroundTruthEvents:
-    """Causal HS / FF / MS / HO / TO marker of one foot (see the module docstring)."""
+    """Causal HS / FF / MS / HO / TO marker of one foot (see the module docstring); the state
+    machine is events_kernel.update, on this marker's `state` array."""
 
     def __init__(self, body_weight: float, thresholds: EventThresholds | None = None) -> None:
         if not (math.isfinite(body_weight) and body_weight > 0.0):
             raise BodyError(f"body_weight must be > 0 N, got {body_weight}")
-        self._t = thresholds or EventThresholds()
-        self._bw = body_weight
-        self._on_n, self._off_n = self._t.on, self._t.off  # read every tick
+        t = thresholds or EventThresholds()
+        self.params = np.zeros(events_kernel.N_PARAMS)
+        self.params[events_kernel.P_ON] = t.on
+        self.params[events_kernel.P_OFF] = t.off
+        self.params[events_kernel.P_MIN_SWING] = t.min_swing
+        self.params[events_kernel.P_VALLEY_RISE] = t.valley_rise
+        self.params[events_kernel.P_VALLEY_DEPTH] = t.valley_depth
+        self.params[events_kernel.P_BODY_WEIGHT] = body_weight
+        self.state = events_kernel.initial_state()
         # the answer of a tick without an event, per phase (Marked is frozen: shared)
         self._none = {phase: Marked(Event.NONE, phase, math.nan) for phase in Phase}
-        self.phase = Phase.UNKNOWN
-        self._loaded = False
-        self._heel = False
-        self._forefoot = False
-        self._unloaded_since = 0.0  # the start of the current unloaded spell [s]
-        self._last_time = -math.inf
-        self._reset_valley()
 
-    def _reset_valley(self) -> None:
-        self._peak = 0.0
-        self._valley = math.inf
-        self._valley_time = math.nan
+    @property
+    def phase(self) -> Phase:
+        """The phase the latest event opened (UNKNOWN before the first HS)."""
+        return Phase(int(self.state[events_kernel.S_PHASE]))
+
+    @property
+    def event_time(self) -> float:
+        """The last update's event's true time [s] (NaN if it marked none)."""
+        return float(self.state[events_kernel.S_EVENT_TIME])
 
     def update(self, t: float, heel: float, forefoot: float, total: float) -> Marked:
         """One tick: the heel and forefoot regions' and the whole foot's normal force [N]."""
-        if not t > self._last_time:
-            raise BodyError(
-                f"GroundTruthEvents.update: time must increase, got {t} after {self._last_time}"
-            )
-        # each force finite and >= 0 (a NaN fails every comparison); the message names it
-        if not (0.0 <= heel < math.inf and 0.0 <= forefoot < math.inf and 0.0 <= total < math.inf):
-            for name, value in (("heel", heel), ("forefoot", forefoot), ("total", total)):
-                if not (math.isfinite(value) and value >= 0.0):
-                    raise BodyError(
-                        f"GroundTruthEvents.update: {name} must be a force >= 0 N, got {value}"
-                    )
-        self._last_time = t
-        was_loaded = self._loaded
-        # hysteresis: a region switches on above `on` and off below `off`
-        on, off = self._on_n, self._off_n
-        self._loaded = total > off if was_loaded else total > on
-        self._heel = heel > off if self._heel else heel > on
-        self._forefoot = forefoot > off if self._forefoot else forefoot > on
-        if was_loaded and not self._loaded:
-            self._unloaded_since = t
-        event = self._next_event(t, was_loaded, total / self._bw)
-        if event is Event.NONE:
+        event = events_kernel.update(self.state, self.params, t, heel, forefoot, total)
+        if event < 0:
+            self.refuse(event, t, {"heel": heel, "forefoot": forefoot, "total": total})
+        if event == events_kernel.NONE:
             return self._none[self.phase]
-        self.phase = PHASE_AFTER[event]
-        when = self._valley_time if event is Event.MS else t
-        if event is Event.MS or event is Event.HS:
-            self._reset_valley()
-        return Marked(event, self.phase, when)
+        return Marked(Event(event), self.phase, self.event_time)
 
-    def _next_event(self, t: float, was_loaded: bool, load_bw: float) -> Event:
-        phase = self.phase
-        rising = self._loaded and not was_loaded
-        if rising and (phase is Phase.UNKNOWN or t - self._unloaded_since >= self._t.min_swing):
-            return Event.HS  # also ends a stance that lost contact for a whole swing
-        if phase is Phase.PUSH_OFF and not self._loaded:
-            return Event.TO
-        if phase in (Phase.UNKNOWN, Phase.SWING) or not self._loaded:
-            # Unloaded in an earlier stance phase: a bounce, not a toe-off; if it lasts a
-            # swing, the next contact is a heel strike (above) and the skipped events stay
-            # missing in that stride, as the contact produced them.
-            return Event.NONE
-        if phase is Phase.LOADING:
-            return Event.FF if self._forefoot and self._heel else Event.NONE
-        if phase is Phase.MID_STANCE:
-            return self._mid_stance(t, load_bw)
-        if phase is Phase.TERMINAL_STANCE and not self._heel:
-            return Event.HO
-        return Event.NONE
+    def refuse(self, code: int, t: float, forces: dict[str, float]) -> NoReturn:
+        """Raise BodyError for a refused update (`code` < 0), naming the value."""
+        if code == events_kernel.BAD_TIME:
+            last = float(self.state[events_kernel.S_LAST_TIME])
+            raise BodyError(f"GroundTruthEvents.update: time must increase, got {t} after {last}")
+        for name, value in forces.items():
+            if not (math.isfinite(value) and value >= 0.0):
+                raise BodyError(
+                    f"GroundTruthEvents.update: {name} must be a force >= 0 N, got {value}"
+                )
+        raise BodyError(f"GroundTruthEvents.update: refused ({code}) at t = {t} s")
 
-    def _mid_stance(self, t: float, load_bw: float) -> Event:
-        if load_bw > self._peak and math.isinf(self._valley):
-            self._peak = load_bw
-        elif load_bw < self._peak - self._t.valley_depth or not math.isinf(self._valley):
-            if load_bw < self._valley:
-                self._valley, self._valley_time = load_bw, t
-            elif load_bw > self._valley + self._t.valley_rise:
-                return Event.MS
-        if not self._heel:
-            # The heel left before the valley was confirmed: the valley so far is the best
-            # estimate (the load's minimum since the first peak, or now if it never fell);
-            # HO follows on the next tick.
-            if math.isnan(self._valley_time):
-                self._valley_time = t
-            return Event.MS
-        return Event.NONE
+
+# events_kernel numbers events and phases as gait_phase.events does, and sets the phase an
+# event opens to the event's own number
+_K = events_kernel
+if (  # pragma: no cover - a renumbering
+    [int(e) for e in Event] != [_K.NONE, _K.HS, _K.FF, _K.MS, _K.HO, _K.TO]
+    or [int(p) for p in Phase]
+    != [_K.UNKNOWN, _K.LOADING, _K.MID_STANCE, _K.TERMINAL_STANCE, _K.PUSH_OFF, _K.SWING]
+    or any(int(PHASE_AFTER[e]) != int(e) for e in PHASE_AFTER)
+):
+    raise BodyError("events_kernel: its event and phase numbers differ from gait_phase.events")

@@ -23,11 +23,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, NoReturn, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
+from exo_pantoe_sim.body import tick_kernel
 from exo_pantoe_sim.body.errors import RunEndedError
 from exo_pantoe_sim.body.mjcf import (
     DEFAULT_FOOT_CASE,
@@ -183,6 +184,7 @@ class BodySim:
         self.gait = gait
         self.guide_scale = guide_scale
         self._build_table()
+        self._pack_kernel_args()
 
     def phase_index(self, tick_count: int | None = None) -> int:
         t = self.tick_count if tick_count is None else tick_count
@@ -237,14 +239,50 @@ class BodySim:
         self._z_adr, self._pitch_adr = int(self.root_q[1]), int(self.root_q[2])
         self._gx = self.sensors.guide.start
         self._grf_r, self._grf_l = self.sensors.grf["r"], self.sensors.grf["l"]
+        self._grf_cols = (*self._grf_r, *self._grf_l)
+        self._qvel = d.qvel
         self._pitch_dof = int(self.root_d[2])
         self._ud = d.userdata
-        self._count_nonzero = np.count_nonzero
         mj = self.mj
         self._foot_body = [
             mj.mj_name2id(self.model, mj.mjtObj.mjOBJ_BODY, f"rearfoot_{leg}") for leg in LEGS
         ]
         self._guide_limit_sq = (GUIDE_FORCE_LIMIT_BW * self.weight) ** 2
+        self._pack_kernel_args()
+
+    def _pack_kernel_args(self) -> None:
+        """tick_kernel's arguments that are fixed between retargets: `controls_tail` (after
+        ctrl, table, row and guide_x) and `check_args` (all of them; guide_limit and the
+        pelvis height as constructed)."""
+        balance = self._kt > 0.0 or self._bt > 0.0
+        self.controls_tail = (
+            balance,
+            self._kt,
+            self._bt,
+            self._ctrl_gx,
+            self._ctrl_hip_l,
+            self._qpos,
+            self._qvel,
+            self._pitch_adr,
+            self._pitch_dof,
+            self._pitch_ref,
+            self._ud,
+        )
+        self.check_args = (
+            self._qpos,
+            self._sens,
+            self._ud,
+            self._warnings,
+            balance,
+            *self._grf_cols,
+            self._z_adr,
+            self._pitch_adr,
+            self.pelvis_low,
+            TRUNK_PITCH_LIMIT,
+            self.guide_limit,
+            self._gx,
+            self._guide_limit_sq,
+        )
 
     def get_state(self) -> Array:
         mj = self.mj
@@ -263,13 +301,10 @@ class BodySim:
     def tick(self) -> Array:
         """Advance one control tick; returns sensordata (a view, valid until the next tick).
 
-        Written for cost (bench/body.py): cached array views, Python floats, one table row.
+        Written for cost (bench/body.py, bench/dynamic_wearer.py): the controls and the run
+        checks are compiled (tick_kernel.py) on cached array views.
         """
-        ctrl = self._ctrl
-        ctrl[:] = self.table[(self.tick_count + self.phase0) % self.gait.n]
-        ctrl[self._ctrl_gx] += self.kx_speed * (self.tick_count * self._dt) + self.kx_const
-        if self._kt > 0.0 or self._bt > 0.0:
-            self._balance(ctrl)
+        tick_kernel.controls(*self.controls_args())
         step, m, d = self.mj.mj_step, self.model, self.data
         device = self.device
         book = self.energy_book
@@ -280,7 +315,7 @@ class BodySim:
                 qfrc[self._toe_dof] = self.device_torque[1]
         for _ in range(self.substeps):
             if device is not None:
-                device.before_substep()  # the SEAs' torques into qfrc_applied
+                device.before_substep()  # a hook's torques into qfrc_applied
             if book is not None:
                 book.before_step()
             step(m, d)
@@ -289,49 +324,29 @@ class BodySim:
             if device is not None:
                 device.after_substep()
         self.tick_count += 1
-        if self._kt > 0.0 or self._bt > 0.0:
-            self._store_share()
-        # item(): plain floats, whose compare and arithmetic cost less than numpy scalars'
-        qpos = self._qpos
-        z = qpos.item(self._z_adr)
-        if (
-            not z >= self.pelvis_low  # also true for NaN
-            or not -TRUNK_PITCH_LIMIT <= qpos.item(self._pitch_adr) <= TRUNK_PITCH_LIMIT
-            or self._count_nonzero(self._warnings)
-        ):
-            self._raise_ended()
-        sens = self._sens
-        if self.guide_limit:
-            fx, fz = sens.item(self._gx), sens.item(self._gx + 1)
-            if fx * fx + fz * fz > self._guide_limit_sq:
-                self._raise_ended()
-        return sens
+        if tick_kernel.checks(*self.check_args):
+            self.raise_ended()
+        return self._sens
 
-    def _balance(self, ctrl: Array) -> None:
-        """The wearer keeps the trunk upright with the stance hips: a hip extension torque
-        against forward pitch (a hip flexion torque on a planted thigh pitches the trunk
-        forward), split between the legs by their share of last tick's vertical GRF."""
-        share = self._ud.item(0)  # written by the previous tick (or start), restored with it
-        if share < 0.0:
-            return
-        k = (self.tick_count + self.phase0) % self.gait.n
-        err = self._qpos.item(self._pitch_adr) - self._pitch_ref.item(k)
-        tau = -(self._kt * err + self._bt * self.data.qvel.item(self._pitch_dof))
-        hip_l = self._ctrl_hip_l
-        ctrl[0] = ctrl.item(0) + tau * share
-        ctrl[hip_l] = ctrl.item(hip_l) + tau * (1.0 - share)
+    def controls_args(self) -> tuple[Any, ...]:
+        """tick_kernel.controls's arguments for this tick."""
+        tc = self.tick_count
+        return (
+            self._ctrl,
+            self.table,
+            (tc + self.phase0) % self.gait.n,
+            self.kx_speed * (tc * self._dt) + self.kx_const,
+            *self.controls_tail,
+        )
 
     def _store_share(self) -> None:
         """userdata[0] = the right leg's share of the vertical GRF in sensordata, -1 if no
-        foot is loaded (the balance's input at the next tick)."""
-        sens = self._sens
-        fr = sens.item(self._grf_r[0]) + sens.item(self._grf_r[1])
-        fl = sens.item(self._grf_l[0]) + sens.item(self._grf_l[1])
-        total = fr + fl
-        self._ud[0] = fr / total if total > 1.0 else -1.0
+        foot is loaded (the balance's input at the next tick; the ticks store it in
+        tick_kernel.checks)."""
+        tick_kernel.store_share(self._sens, self._ud, *self._grf_cols)
 
-    def _raise_ended(self) -> None:
-        """Name the first check that trips (cold path of `tick`)."""
+    def raise_ended(self) -> NoReturn:
+        """Raise RunEndedError naming the first run check that trips (cold path of `tick`)."""
         d = self.data
         t = self.tick_count * self._dt
         z = float(d.qpos[self._z_adr])
