@@ -138,7 +138,7 @@ _PART_NAMES = {
     "before": "compiled call before mj_step (coupled_tick.before: controls, start velocity)",
     "mj_step": "MuJoCo mj_step",
     "after": "compiled call after mj_step (coupled_tick.after: book, SEAs, checks, events)",
-    "book_args": "energy book's arguments (EnergyBook.step_args)",
+    "book_args": "energy book's per-step arguments (EnergyBook.step_rows: MuJoCo's row counts)",
     "tick": "the tick's own Python (DynamicWearer._tick)",
     "write": "write() glue (currents, tick loop, time)",
     "take_back": "the SEA plants' state taken back (on read)",
@@ -157,7 +157,7 @@ def _split() -> tuple[dict[str, float], float, int]:
         b.configure({"seed": 1, "wearer": "dynamic"})
         dyn, timers = b.dynamic, _Timers()
         timers.wrap(dyn, "_mj_step", "mj_step")
-        timers.wrap(dyn.book, "step_args", "book_args")
+        timers.wrap(dyn.book, "step_rows", "book_args")
         timers.wrap(dyn, "_tick", "tick")
         timers.wrap(dyn.coupling, "take_back", "take_back")
         timers.wrap(dyn, "ground_truth", "ground_truth")
