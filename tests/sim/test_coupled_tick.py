@@ -52,7 +52,9 @@ def _plant_state(backend: Any) -> list[Any]:
 def _body_state(backend: Any) -> bytes:
     dyn = backend.dynamic
     d = dyn.sim.data
-    parts = [d.qpos, d.qvel, d.qacc_warmstart, d.qfrc_applied, d.ctrl, d.sensordata, d.userdata]
+    # not ctrl: the compiled tick sets the next tick's controls at the end of this one (the
+    # actuator forces they made are in sensordata)
+    parts = [d.qpos, d.qvel, d.qacc_warmstart, d.qfrc_applied, d.sensordata, d.userdata]
     parts += [dyn.book.work, dyn.book.positive, dyn.events.state, dyn.coupling.torques]
     return b"".join(np.asarray(a).tobytes() for a in parts)
 
@@ -129,3 +131,16 @@ def test_the_marker_reads_a_negative_touch_sensor_as_no_load() -> None:
     # soles 400 N: loaded, a heel strike (the first contact)
     assert events_kernel.update_sensed(state, params, 0.002, sens, 0, 1, 4, 3) == 1
     assert state[events_kernel.S_EVENT_TIME] == 0.002
+
+
+def test_switching_between_the_ticks_mid_walk_changes_nothing() -> None:
+    # the compiled tick sets the next tick's controls at the end of each; after Python ticks
+    # (which leave them unset) it sets them again itself
+    switching, python = _pair()
+    for k in range(1500):
+        switching.dynamic.compiled_tick = not 500 <= k < 1000
+        for backend in (switching, python):
+            backend.write(_commands(k), 1e-3)
+    assert _body_state(switching) == _body_state(python)
+    assert _plant_state(switching) == _plant_state(python)
+    assert switching.read() == python.read()

@@ -158,6 +158,20 @@ class DynamicWearer:
             self.events.params,
             *self._mark_cols,
         )
+        # ... and after the marker's: the next tick's controls (BodySim.controls_tail less
+        # what coupled_tick.after has already)
+        _, kt, bt, ctrl_gx, hip_l, _, _, _, pitch_dof, pitch_ref, _ = self.sim.controls_tail
+        self._after_end = (
+            self.sim.data.ctrl,
+            self.sim.table,
+            kt,
+            bt,
+            ctrl_gx,
+            hip_l,
+            pitch_dof,
+            pitch_ref,
+        )
+        self._controls_tick = -1  # the tick whose controls are in ctrl (the compiled tick's)
         self._start_velocity = self.book.start_velocity
         self._mj_step = self.sim.mj.mj_step
         self._mark(0.0)
@@ -252,21 +266,28 @@ class DynamicWearer:
         same order, the same bits). Written for cost (bench/dynamic_wearer.py): each Python
         step here costs about as much as a kernel's arithmetic."""
         sim = self.sim
-        coupled_tick.before(*sim.controls_args(), self._start_velocity)
-        step_rows, fixed = self.book.step_rows, self._after_fixed
+        tick = sim.tick_count
+        if self._controls_tick != tick:  # the first tick (else the last one's end set them)
+            coupled_tick.before(*sim.controls_args(), self._start_velocity)
+        step_rows, fixed, fixed_end = self.book.step_rows, self._after_fixed, self._after_end
         m, d, last = sim.model, sim.data, sim.substeps - 1
+        row, guide_x = sim.controls_at(tick + 1)
         event = 0
         for k in range(last + 1):
             self._mj_step(m, d)
-            event = coupled_tick.after(k == last, d.time, *step_rows(), *fixed)
-        sim.tick_count += 1
+            event = coupled_tick.after(
+                k == last, d.time, row, guide_x, *step_rows(), *fixed, *fixed_end
+            )
+        sim.tick_count = tick + 1
         self.coupling.rows_ahead = True  # the plants take their rows when next read (`plants`)
         if event == 0:  # events_kernel.NONE: the common tick
             self._event = 0
+            self._controls_tick = tick + 1
         elif event == coupled_tick.RUN_CHECK_TRIPPED:
             sim.raise_ended()
         else:
             self._marked(event, d.time)
+            self._controls_tick = tick + 1
 
     def _mark(self, t: float) -> None:
         """Mark the events of the contact now, at time t [s]."""

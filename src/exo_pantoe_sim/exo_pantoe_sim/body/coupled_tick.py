@@ -68,9 +68,10 @@ _CHECK_ARGS = (
     f"{_F}, {_F}, {_F}, int32[:], boolean, int64, int64, int64, int64, int64, int64, float64, "
     "float64, boolean, int64, float64"
 )
+_NEXT_CONTROLS = f"{_F}, {_F2}, float64, float64, int64, int64, int64, {_F}"
 _AFTER = (
-    f"int64(boolean, float64, {_BOOK_ROWS}, {_BOOK_HEAD}, float64[:, ::1], {_SEA_ARGS}, "
-    f"{_CHECK_ARGS}, {_F}, {_F}, int64, int64, int64, int64)"
+    f"int64(boolean, float64, int64, float64, {_BOOK_ROWS}, {_BOOK_HEAD}, float64[:, ::1], "
+    f"{_SEA_ARGS}, {_CHECK_ARGS}, {_F}, {_F}, int64, int64, int64, int64, {_NEXT_CONTROLS})"
 )
 
 
@@ -105,6 +106,9 @@ def _before(  # noqa: PLR0917
 def _after(  # noqa: PLR0917
     last: bool,
     t: float,
+    # the next tick's control table row and guide x term (BodySim.controls_at)
+    next_row: int,
+    next_guide_x: float,
     # energy_kernel.book's: those of this step (EnergyBook.step_rows), the fixed ones
     # (EnergyBook.kernel_head, .scratch)
     efc_force: Array,
@@ -166,11 +170,22 @@ def _after(  # noqa: PLR0917
     forefoot: int,
     sole0: int,
     sole1: int,
+    # tick_kernel.controls's for the next tick, less those above (BodySim.controls_tail)
+    ctrl: Array,
+    table: Array,
+    kt: float,
+    bt: float,
+    ctrl_gx: int,
+    hip_l: int,
+    pitch_dof: int,
+    pitch_ref: Array,
 ) -> int:
     """After an mj_step: the book, then the SEAs; on the `last` substep of the tick the run
-    checks and the events at time t. Returns RUN_CHECK_TRIPPED if a check trips (no events
-    marked), else the events' answer on the last substep (events_kernel.update_sensed), else
-    events_kernel.NONE. The next substep's start velocity is set (v0 = v1)."""
+    checks, the events at time t and, unless a check tripped or the marker refused, the next
+    tick's controls and start velocity (what `before` does at its start: nothing in between
+    changes what they read). Returns RUN_CHECK_TRIPPED if a check trips (no events marked),
+    else the events' answer on the last substep (events_kernel.update_sensed), else
+    events_kernel.NONE. Between substeps the next one's start velocity is set (v0 = v1)."""
     energy_kernel.book(
         acc, v0, v1, scale, mid, qderiv, ddiag, damp, passive, qfrc_act, qfrc_passive,
         qfrc_spring, qfrc_app, dev, adof, i_act, qfrc_con, efc_force, efc_j, nl, nefc,
@@ -188,7 +203,13 @@ def _after(  # noqa: PLR0917
         pitch_adr, pelvis_low, pitch_limit, guide_limit, gx, guide_limit_sq,
     ):  # fmt: skip
         return RUN_CHECK_TRIPPED
-    return events_kernel.update_sensed(ev_state, ev_params, t, sens, heel, forefoot, sole0, sole1)
+    event = events_kernel.update_sensed(ev_state, ev_params, t, sens, heel, forefoot, sole0, sole1)
+    if event >= 0:
+        before(
+            ctrl, table, next_row, next_guide_x, balance, kt, bt, ctrl_gx, hip_l, c_qpos, v1,
+            pitch_adr, pitch_dof, pitch_ref, userdata, v0,
+        )  # fmt: skip
+    return event
 
 
 # positional: a compiled function takes no keyword-only parameters

@@ -330,14 +330,12 @@ class BodySim:
 
     def controls_args(self) -> tuple[Any, ...]:
         """tick_kernel.controls's arguments for this tick."""
-        tc = self.tick_count
-        return (
-            self._ctrl,
-            self.table,
-            (tc + self.phase0) % self.gait.n,
-            self.kx_speed * (tc * self._dt) + self.kx_const,
-            *self.controls_tail,
-        )
+        return (self._ctrl, self.table, *self.controls_at(self.tick_count), *self.controls_tail)
+
+    def controls_at(self, tick: int) -> tuple[int, float]:
+        """The control table's row and the guide's moving x target term of tick `tick`
+        (tick_kernel.controls's row and guide_x)."""
+        return (tick + self.phase0) % self.gait.n, self.kx_speed * (tick * self._dt) + self.kx_const
 
     def _store_share(self) -> None:
         """userdata[0] = the right leg's share of the vertical GRF in sensordata, -1 if no
