@@ -135,9 +135,10 @@ _NESTED = {
     "sample": ("ground_truth", "take_back"),
 }
 _PART_NAMES = {
-    "before": "compiled call before mj_step (coupled_tick.before: controls, start velocity)",
+    "before": "compiled call before mj_step (coupled_tick.before; first tick only)",
     "mj_step": "MuJoCo mj_step",
-    "after": "compiled call after mj_step (coupled_tick.after: book, SEAs, checks, events)",
+    "after": "compiled call after mj_step (coupled_tick.after: book, SEAs, checks, events, "
+    "the next tick's controls)",
     "book_args": "energy book's per-step arguments (EnergyBook.step_rows: MuJoCo's row counts)",
     "tick": "the tick's own Python (DynamicWearer._tick)",
     "write": "write() glue (currents, tick loop, time)",
