@@ -143,7 +143,7 @@ _PART_NAMES = {
     "tick": "the tick's own Python (DynamicWearer._tick)",
     "write": "write() glue (currents, tick loop, time)",
     "take_back": "the SEA plants' state taken back (on read)",
-    "ground_truth": "ground truth (GroundTruth's 64 fields)",
+    "ground_truth": "ground truth (truth_kernel.fill, compiled, and GroundTruth's 64 fields)",
     "sample": "joint and foot sensors, Feedback",
     "read": "read() glue",
 }

@@ -24,6 +24,7 @@ KERNELS = (
     "exo_pantoe_sim.body.tick_kernel",
     "exo_pantoe_sim.body.events_kernel",
     "exo_pantoe_sim.body.coupled_tick",
+    "exo_pantoe_sim.body.truth_kernel",
 )
 
 

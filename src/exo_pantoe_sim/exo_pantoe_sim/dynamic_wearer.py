@@ -27,7 +27,7 @@ import numpy as np
 
 from exo_pantoe_control.device import DeviceDescription
 from exo_pantoe_control.hardware.backend import BackendError, GroundTruth
-from exo_pantoe_sim.body import coupled_tick, events_kernel, reference
+from exo_pantoe_sim.body import coupled_tick, events_kernel, reference, truth_kernel
 from exo_pantoe_sim.body import params as body_params
 from exo_pantoe_sim.body.coupling import DeviceCoupling, external_plants
 from exo_pantoe_sim.body.energy import EnergyBook
@@ -126,7 +126,7 @@ class DynamicWearer:
         names = list(self.coupling.names)
         self._ankle_k = names.index("ankle")
         self._toe_k = names.index("toe") if "toe" in names else -1
-        self._gt_order = _field_order([_WORK_FIELDS[n] for n in self.book.names])
+        self._gt_order, self._gt_built = _field_order([_WORK_FIELDS[n] for n in self.book.names])
         self._plants: dict[str, SeaPlant] = dict(plants)
         if self.locked_toe is not None:
             self._plants["toe"] = self.locked_toe
@@ -138,6 +138,7 @@ class DynamicWearer:
         self._regions = s.regions["r"]
         self._sole = s.grf["r"]
         self._tau = s.tau
+        self._sens = self.sim.data.sensordata
         self._per_tick_reads(s)
         # False: the tick as sim.tick() and _mark (the reference the compiled one is tested on)
         self.compiled_tick = True
@@ -146,7 +147,6 @@ class DynamicWearer:
         self._strides = -1
         self._event = 0
         self._phase = 0
-        self._sens = self.sim.data.sensordata
         # coupled_tick.after's arguments after the step's own (the body walks one gait: its
         # check arguments are never repacked by a retarget)
         self._after_fixed = (
@@ -228,37 +228,59 @@ class DynamicWearer:
     def _per_tick_reads(self, s: Any) -> None:
         """Index lists the per-tick reads pick with (`operator.itemgetter` on one `tolist()`
         of a MuJoCo array: a numpy call per element, or on a 3-10 element array, costs more
-        than the whole pick; bench/dynamic_wearer.py)."""
+        than the whole pick; bench/dynamic_wearer.py), and truth_kernel.fill's fixed
+        arguments."""
         sim = self.sim
         heel, fore, toe = self._regions
         self._mark_cols = (heel, fore, *self._sole)
         self._mark_pick = itemgetter(*self._mark_cols)
         self._region_pick = itemgetter(heel, fore, toe)
-        # WEARER_JOINTS columns of qpos / qvel / sensordata; a welded toe picks the 0.0
-        # appended after the array's own values
-        nq, nv, ns = sim.model.nq, sim.model.nv, sim.model.nsensordata
-        q_idx, v_idx, t_idx = (
-            [nq] * len(WEARER_JOINTS),
-            [nv] * len(WEARER_JOINTS),
-            [ns] * len(WEARER_JOINTS),
-        )
+        # WEARER_JOINTS columns of qpos / qvel / sensordata; -1: a welded toe (reads 0.0)
+        q_at, v_at, t_at = (np.full(len(WEARER_JOINTS), -1, dtype=np.int64) for _ in range(3))
         for j, c in enumerate(sim.cols.tolist()):
-            q_idx[c] = int(sim.qadr[j])
-            v_idx[c] = int(sim.dadr[j])
-            t_idx[c] = s.tau.start + j
-        self._q_pick, self._qd_pick, self._tau_pick = (
-            itemgetter(*q_idx),
-            itemgetter(*v_idx),
-            itemgetter(*t_idx),
-        )
-        self._root_pick = itemgetter(*sim.root_q.tolist())
-        self._body_pick = itemgetter(*_BODY_COLS.tolist())
-        self._gt_pick = itemgetter(*self._gt_order.tolist())
+            q_at[c] = int(sim.qadr[j])
+            v_at[c] = int(sim.dadr[j])
+            t_at[c] = s.tau.start + j
         self._coupled = self.coupling.names
         g = self.gait
-        self._n, self._speed, self._stride_time = g.n, g.speed, g.stride_time
-        self._intended = g.q[:, [_ANKLE, _TOE]].tolist()  # per phase index: ankle, toe [rad]
-        self._demand = self.demand.tolist()
+        d = sim.data
+        feet = self.foot_forces
+        # truth_kernel.fill's arguments: the scratch and order, the gait's; then the body's
+        self._gt_out = np.zeros(len(self._gt_order))
+        self._gt_head: tuple[Any, ...] = (
+            self._gt_out,
+            np.zeros(self._gt_built),
+            np.ascontiguousarray(self._gt_order, dtype=np.int64),
+        )
+        self._gt_gait: tuple[Any, ...] = (
+            g.n,
+            g.speed,
+            g.stride_time,
+            np.ascontiguousarray(g.q[:, [_ANKLE, _TOE]]),  # per phase index: ankle, toe [rad]
+            np.ascontiguousarray(self.demand, dtype=np.float64),
+            d.qpos,
+            d.qvel,
+            self._sens,
+            q_at,
+            v_at,
+            t_at,
+            np.ascontiguousarray(_BODY_COLS, dtype=np.int64),
+            np.ascontiguousarray(sim.root_q, dtype=np.int64),
+            self.coupling.torques,
+            self._ankle_k,
+        )
+        self._gt_feet: tuple[Any, ...] = (
+            _ANKLE,
+            _TOE,
+            *self._sole,
+            feet.index,
+            d.xpos,
+            d.xmat,
+            feet.rear,
+            feet.heel_offset,
+            d.energy,
+        )
+        self._gt_cop = GroundTruth._fields.index("center_of_pressure") - 3
 
     def _tick(self) -> None:
         """`sim.tick()` (the coupling and the book attached) and `_mark` at its end, as two
@@ -328,62 +350,36 @@ class DynamicWearer:
         return self._plants["toe"].device_torque()
 
     def ground_truth(self) -> GroundTruth:
-        """This tick's truth (SimGroundTruth's fields; a welded toe reads 0 torque and work).
-
-        Written for cost (bench/dynamic_wearer.py): plain floats from one `tolist()` per MuJoCo
-        array, put into GroundTruth's field order by one `itemgetter` made once
-        (`_field_order`); every value is the same float the arrays hold (no arithmetic
-        reordered)."""
-        sim = self.sim
-        k = sim.phase_index()
-        d = sim.data
-        sens = self._sens.tolist()
-        sens.append(0.0)  # what a welded toe reads
-        qpos = d.qpos.tolist()
-        qpos.append(0.0)
-        qvel = d.qvel.tolist()
-        qvel.append(0.0)
-        q, qd, tau = self._q_pick(qpos), self._qd_pick(qvel), self._tau_pick(sens)
-        feet = self.foot_forces.read(d, sens)
+        """This tick's truth (SimGroundTruth's fields; a welded toe reads 0 torque and work),
+        from truth_kernel.fill (written for cost: bench/dynamic_wearer.py)."""
         book = self.book
-        coupled = self.coupling.torques.tolist()
-        toe_device = coupled[self._toe_k] if self._toe_k >= 0 else self.locked_toe_torque()
-        intended = self._intended[k]
-        body = self._body_pick
-        s0, s1 = self._sole
-        values = [
-            100.0 * k / self._n,
-            self._speed,
-            self._stride_time,
-            intended[0],
-            intended[1],
-            q[_ANKLE],
-            q[_TOE],
-            coupled[self._ankle_k],
+        coupling = self.coupling
+        toe_device = (
+            coupling.torques.item(self._toe_k) if self._toe_k >= 0 else self.locked_toe_torque()
+        )
+        energy0 = book.energy0
+        args: tuple[Any, ...] = (
+            *self._gt_head,
+            self.sim.phase_index(),
+            *self._gt_gait,
             toe_device,
-            tau[_ANKLE],
-            tau[_TOE],
-            self._demand[k],
-            sens[s0] + sens[s1],
-            *feet.normal,
-            *feet.tangential,
-            0.0 if book.energy0 is None else book.energy - book.energy0,
-            0.0,  # work_exo_toe when a welded toe has no wearer actuator (else unused)
-            *self._root_pick(qpos),
-            *body(q),
-            *body(tau),
-            *[t * w for t, w in zip(tau, qd, strict=True)],
-            *book.settled_work.tolist(),
-        ]
+            *self._gt_feet,
+            energy0 is not None,
+            0.0 if energy0 is None else energy0,
+            book.accumulators,
+        )
+        nans = truth_kernel.fill(*args)
+        values = self._gt_out.tolist()
         # A NaN becomes the math.nan object, so that two equal runs' ground truths compare
-        # equal (a tuple compares NaN by identity); the sum is NaN if any value is. The centre
-        # of pressure (NaN in every swing) is last, outside the sum.
-        if math.isnan(sum(values)):
-            values = [math.nan if math.isnan(v) else v for v in values]
-        cop = feet.center_of_pressure
-        values.append(math.nan if math.isnan(cop) else cop)
+        # equal (a tuple compares NaN by identity). The centre of pressure is NaN in every
+        # swing: the common case is that one alone.
+        if nans:
+            if nans == 1 and math.isnan(values[self._gt_cop]):
+                values[self._gt_cop] = math.nan
+            else:
+                values = [math.nan if math.isnan(v) else v for v in values]
         counts = (self._phase, self._event_in_write, max(self._strides, 0))
-        return GroundTruth._make((*counts, *self._gt_pick(values), self._event_time_in_write))
+        return GroundTruth._make((*counts, *values, self._event_time_in_write))
 
 
 # the body joints whose angle and wearer torque have fields of their own (the exo ankle's and
@@ -414,10 +410,10 @@ _HEAD = [
 ]
 
 
-def _field_order(work_fields: list[str]) -> np.ndarray:
-    """Index of GroundTruth's float fields (all after phase, event, stride) into the value
-    list `ground_truth` builds: _HEAD, pelvis, body angles, body torques, powers, works, and
-    the centre of pressure."""
+def _field_order(work_fields: list[str]) -> tuple[np.ndarray, int]:
+    """Index of GroundTruth's float fields (all after phase, event, stride) into the values
+    truth_kernel.fill builds, in this order: _HEAD, pelvis, body angles, body torques,
+    powers, works, and the centre of pressure; and how many it builds."""
     joints = [GT_JOINTS[i] for i in _BODY_COLS]
     names = [
         *_HEAD,
@@ -438,4 +434,4 @@ def _field_order(work_fields: list[str]) -> np.ndarray:
     missing = set(fields) - set(names)
     if missing or len(set(names) - {""}) != len(names) - names.count(""):
         raise BodyError(f"ground truth: fields without a value: {sorted(missing)}")
-    return np.array([names.index(f) for f in fields])
+    return np.array([names.index(f) for f in fields]), len(names)

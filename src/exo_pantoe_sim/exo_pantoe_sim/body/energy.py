@@ -166,6 +166,11 @@ class EnergyBook:
         return self.energy - 0.5 * self._h * self._potential_rate()
 
     @property
+    def accumulators(self) -> Array:
+        """energy_kernel.book's rows (STEP, STEP_POSITIVE, WORK, POSITIVE; the array itself)."""
+        return self._acc
+
+    @property
     def start_velocity(self) -> Array:
         """The velocities at the start of the step being booked (the array itself)."""
         return self._v0
