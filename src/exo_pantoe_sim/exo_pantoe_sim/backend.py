@@ -259,19 +259,18 @@ class SimBackend:
         self._require()
         check_dt(dt)
         if self.dynamic is not None:
-            self.dynamic.step_commands(commands, dt)
+            self.dynamic.step(commands, dt)
             self.time += dt
-            self._unsampled_dt = dt if self._unsampled_dt is None else self._unsampled_dt + dt
-            return
-        if dt != self._substep_dt:
-            self._choose_substeps(dt)
-        state = self._state
-        for name in JOINTS:
-            cmd = commands.get(name)
-            current = None if cmd is None else cmd.current
-            self._plants[name].step(current, dt, self._load(name, state))
-        self.time += dt
-        self._state = self.wearer.state(self.time)
+        else:
+            if dt != self._substep_dt:
+                self._choose_substeps(dt)
+            state = self._state
+            for name in JOINTS:
+                cmd = commands.get(name)
+                current = None if cmd is None else cmd.current
+                self._plants[name].step(current, dt, self._load(name, state))
+            self.time += dt
+            self._state = self.wearer.state(self.time)
         self._unsampled_dt = dt if self._unsampled_dt is None else self._unsampled_dt + dt
 
     def close(self) -> None:

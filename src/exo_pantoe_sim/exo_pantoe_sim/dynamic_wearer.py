@@ -179,25 +179,17 @@ class DynamicWearer:
         self._event_time_in_write = self._event_time
 
     # ---- stepping ------------------------------------------------------------------------
-    def step(self, currents: Mapping[str, float | None], dt: float) -> int:
-        """Hold `currents` [A] for dt [s]: whole body ticks, the remainder carried to the next
-        write. Returns the number of ticks stepped. A fall ends the body (`ended`: reported
-        as a latched fault in the feedback, the body not stepped again)."""
-        # what set_currents({n: currents.get(n) for n in names}) holds, without its key check
-        # (every key is a coupled joint's by construction)
-        self.coupling.hold([currents.get(n) for n in self._coupled])
-        return self._step(dt, currents.get("toe"))
-
-    def step_commands(self, commands: Mapping[str, Any], dt: float) -> int:
-        """`step` with the current of each JointCommand (hardware.backend; a joint without
-        one is open circuit), as the backend's write() hands them over."""
+    def step(self, commands: Mapping[str, Any], dt: float) -> int:
+        """Hold each JointCommand's current [A] (hardware.backend; a joint without one is open
+        circuit) for dt [s]: whole body ticks, the remainder carried to the next write.
+        Returns the number of ticks stepped. A fall ends the body (`ended`: reported as a
+        latched fault in the feedback, the body not stepped again)."""
+        # what set_currents holds, without its key check (every key is a coupled joint's by
+        # construction)
         held = [None if (c := commands.get(n)) is None else c.current for n in self._coupled]
         self.coupling.hold(held)
         toe = commands.get("toe") if self.locked_toe is not None else None
-        return self._step(dt, None if toe is None else toe.current)
-
-    def _step(self, dt: float, locked_toe_current: float | None) -> int:
-        """`step` after the coupled currents are held."""
+        locked_toe_current = None if toe is None else toe.current
         self._pending += dt
         n = int(self._pending / self.tick + 1e-9)
         self._pending -= n * self.tick
@@ -283,9 +275,10 @@ class DynamicWearer:
         self._gt_cop = GroundTruth._fields.index("center_of_pressure") - 3
 
     def _tick(self) -> None:
-        """`sim.tick()` (the coupling and the book attached) and `_mark` at its end, as two
-        compiled calls around each mj_step (body/coupled_tick.py: the same kernels in the
-        same order, the same bits). Written for cost (bench/dynamic_wearer.py): each Python
+        """`sim.tick()` (the coupling and the book attached) and `_mark` at its end, as one
+        compiled call after each mj_step, `coupled_tick.before` only where no tick has set
+        the controls (body/coupled_tick.py: the same kernels in the same order, the same
+        bits). Written for cost (bench/dynamic_wearer.py): each Python
         step here costs about as much as a kernel's arithmetic."""
         sim = self.sim
         tick = sim.tick_count

@@ -1,15 +1,16 @@
-"""One tick of the dynamic wearer in two compiled calls around each mj_step.
+"""One tick of the dynamic wearer in one compiled call after each mj_step.
 
 `BodySim.tick` with the device coupling and the energy book attached, followed by the event
 marker, is a sequence of compiled kernels with Python between them: the controls
 (tick_kernel.controls), per substep the book's start velocity, mj_step, the book
 (energy_kernel.book) and the SEAs (sea_kernel.step_coupled), then the run checks
 (tick_kernel.checks) and the events (events_kernel.update_sensed). Here the same kernels run
-in the same order with the same arguments from two compiled calls: `before` (controls, start
-velocity) and, after each mj_step, `after` (book, SEAs, and on the last substep the checks
-and the events). The Python between the kernels was half of the tick's cost (issue 14,
-"Determinism and speed"; bench/dynamic_wearer.py); tests/sim/test_dynamic_wearer.py checks
-that both ways give the same bits.
+in the same order with the same arguments from `after`, called after each mj_step (book,
+SEAs, and on the last substep the checks, the events and the next tick's controls and start
+velocity, which read nothing that changes before that tick), and `before` (controls, start
+velocity) where no tick has set them. The Python between the kernels was half of the tick's
+cost (issue 14, "Determinism and speed"; bench/dynamic_wearer.py);
+tests/sim/test_coupled_tick.py checks that both ways give the same bits.
 
 Caching: numba's cache does not see an edit of a file whose compiled functions a cached one
 calls (numba issue #1833), so each function here is named after a hash of those files' text:
@@ -99,8 +100,7 @@ def _before(  # noqa: PLR0917
         ctrl, table, row, guide_x, balance, kt, bt, gx, hip_l, qpos, qvel, pitch_adr, pitch_dof,
         pitch_ref, userdata,
     )  # fmt: skip
-    for j in range(v0.shape[0]):
-        v0[j] = qvel[j]
+    v0[:] = qvel
 
 
 def _after(  # noqa: PLR0917
@@ -195,8 +195,7 @@ def _after(  # noqa: PLR0917
         params, state, inputs, torques, books, qpos, qvel, qfrc_applied, qadr, dadr, h
     )
     if not last:
-        for j in range(v0.shape[0]):
-            v0[j] = v1[j]
+        v0[:] = v1
         return events_kernel.NONE
     if tick_kernel.checks(
         c_qpos, sens, userdata, warnings, balance, grf_r0, grf_r1, grf_l0, grf_l1, z_adr,

@@ -134,14 +134,6 @@ class DeviceCoupling:
             n: DeviceBooks(*row) for n, row in zip(self.names, self._books.tolist(), strict=True)
         }
 
-    @property
-    def currents(self) -> list[float | None]:
-        """The current set-points held [A] (None = open circuit), in `names` order."""
-        return [
-            c if on else None
-            for c, on in self._inputs[:, [sea_kernel.U_CURRENT, sea_kernel.U_ENABLED]].tolist()
-        ]
-
     def choose_substeps(self, omega_h: float = 0.5) -> None:
         """Each SEA's own substeps per MuJoCo substep: the rotor against its spring and end
         stops (the joint's frequencies are MuJoCo's)."""

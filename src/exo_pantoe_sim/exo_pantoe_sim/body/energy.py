@@ -110,7 +110,7 @@ class EnergyBook:
         self._qfrc_passive, self._qfrc_spring = d.qfrc_passive, d.qfrc_spring
         self._scale = 0.5 * self._h if self._booking_mid else self._h
         self._v0 = np.zeros(nv)
-        self._scratch = np.zeros((2, nv))  # energy_kernel.book's per-step working rows
+        self.scratch = np.zeros((2, nv))  # energy_kernel.book's per-step working rows
         # energy_kernel.book's rows: the last step's works and positive parts, their sums
         self._acc = np.zeros((4, len(self.names)))
         self._w = self._acc[energy_kernel.STEP]  # the last step's works
@@ -123,8 +123,7 @@ class EnergyBook:
         self._subtree_vel = mj.mj_subtreeVel
         self._no_rows = np.zeros(0)  # the efc arrays' stand-in when no row is read
         self.steps = 0
-        # energy_kernel.book's arguments before the efc arrays, and after them (fixed)
-        self.scratch = self._scratch
+        # energy_kernel.book's arguments before the efc arrays (fixed; `scratch` after them)
         self.kernel_head = (
             self._acc,
             self._v0,
